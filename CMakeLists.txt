@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.20)
+project(sievebench VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+# RelWithDebInfo defaults to -O2; the contact loop wants -O3 (same debug info).
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG" CACHE STRING "" FORCE)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SIEVEBENCH_BUILD_TESTS "Build the test suite" ON)
+option(SIEVEBENCH_WERROR "Treat warnings as errors" OFF)
+option(SIEVEBENCH_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SQLite3 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings for our own targets only (INTERFACE target, linked PRIVATE).
+add_library(sievebench_warnings INTERFACE)
+target_compile_options(sievebench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+  $<$<BOOL:${SIEVEBENCH_WERROR}>:-Werror>)
+if(SIEVEBENCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Git hash stamped into version.h (never date or user): run rows record it.
+include(cmake/version.cmake)
+
+add_subdirectory(solver)
+add_subdirectory(fitting)
+add_subdirectory(db)
+add_subdirectory(jobs)
+add_subdirectory(cli)
+
+if(SIEVEBENCH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

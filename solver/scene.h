@@ -1,0 +1,195 @@
+// Scene: the complete, plain-value description of one batch-screening DEM run.
+//
+// Contract: SI units everywhere (metres, kilograms, seconds, radians); no behaviour, no hidden state.
+// A Scene plus its seed fully determines a run (same build => bitwise identical RunResult).
+// JSON I/O lives in jobs/scene_json.{h,cpp}; its keys mirror these fields with unit suffixes
+// (e.g. `aperture_m`, `frequency_hz`, `stroke_angle_deg` -> stroke_angle_rad here).
+//
+// Frames: the deck frame has x along the deck length, y across, z normal to the deck surface,
+// deck top at z = 0 at rest, centred at x = y = 0. With inclination alpha the deck frame is rotated
+// by alpha about y relative to the world (gravity always -z_world).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace sievebench::solver {
+
+// ---- particles -------------------------------------------------------------------------------
+
+// A single sphere of the class diameter.
+struct SphereShape {};
+
+// Shapes a size class may use; the multi-sphere clump issue adds Clump alternatives here.
+using ShapeSpec = std::variant<SphereShape>;
+
+// One size class. Exactly one of `count` (> 0) or `mass_fraction` (in (0, 1]) is used:
+// with mass fractions the class count is round(mass_fraction * total_mass_kg / particle mass).
+struct SizeClass {
+  std::string name;            // e.g. "fines"; unique within the scene
+  double diameter_m = 0.0;     // sphere diameter (> 0)
+  std::optional<int> count;    // number of particles
+  std::optional<double> mass_fraction;
+  ShapeSpec shape = SphereShape{};
+};
+
+// Seeded random sequential addition, largest particles first, in the box
+// x in [-L/2 + r + gap, L/2 - r - gap], y likewise with W, z in [z_min_m + r, z_max_m - r]
+// (deck frame). Overlaps with previously placed particles closer than `min_gap_m` are rejected;
+// after `max_attempts_per_particle` failures for one particle the packing fails with a clear error.
+struct RandomPacking {
+  double z_min_m = 0.5e-3;     // lower face of the fill box above the deck top
+  std::optional<double> z_max_m;  // upper face; default: side-wall height
+  double min_gap_m = 0.05e-3;
+  int max_attempts_per_particle = 100000;
+};
+
+// One particle placed explicitly (deck frame, before settling).
+struct PlacedParticle {
+  int id = 0;
+  int size_class = 0;          // index into Particles::classes
+  double diameter_m = 0.0;
+  double x_m = 0.0, y_m = 0.0, z_m = 0.0;
+};
+
+// Packing imported from a CSV `id,type,d_m,x_m,y_m,z_m` (type = 1-based class index), already read
+// into values by jobs/ so that a Scene never refers to a file.
+struct ImportedPacking {
+  std::vector<PlacedParticle> particles;
+  std::string source;          // provenance only (file name); not used by the solver
+};
+
+using Packing = std::variant<RandomPacking, ImportedPacking>;
+
+struct Particles {
+  std::vector<SizeClass> classes;
+  double density_kg_m3 = 2500.0;
+  std::optional<double> total_mass_kg;  // required iff any class uses mass_fraction
+  Packing packing = RandomPacking{};
+};
+
+// ---- material / contact parameters ------------------------------------------------------------
+
+// Contact parameters for one kind of pair (particle-particle or particle-wall).
+// Users give restitution and either a normal stiffness or a target collision time; the solver
+// derives k_n and the per-pair damping once (solver/material.h):
+//   gamma_n = 2 zeta sqrt(k_n m_eff),  zeta = -ln e / sqrt(pi^2 + ln^2 e)
+// With `collision_time_s` the stiffness is chosen so that the LIGHTEST pair of this kind (two of the
+// smallest particles, or the smallest particle against a wall) has exactly that contact time:
+//   k_n = m_eff (pi^2 / t_c^2 + (ln e / t_c)^2).
+struct ContactParams {
+  double restitution = 0.5;            // e in (0, 1]
+  double friction = 0.5;               // Coulomb sliding coefficient mu >= 0
+  double rolling_friction = 0.0;       // constant-directional-torque coefficient mu_r >= 0
+  std::optional<double> normal_stiffness_n_per_m;  // k_n > 0
+  std::optional<double> collision_time_s;          // t_c > 0 (exclusive with the stiffness)
+  double tangential_stiffness_ratio = 2.0 / 7.0;   // k_t / k_n
+};
+
+struct Material {
+  ContactParams particle_particle;
+  ContactParams particle_wall;
+  // Clip the normal force at zero (no attraction at the end of a contact). Off by default, as in the
+  // G1 reference; with clipping the realised restitution deviates from e at low e
+  // (Schwager & Poeschel, Granular Matter 9 (2007) 465).
+  bool clip_attractive_normal_force = false;
+};
+
+// ---- deck ---------------------------------------------------------------------------------------
+
+enum class HoleShape { square, round, slotted };
+
+// Punched plate of given thickness with a square lattice of apertures at pitch a + w, each centred
+// in its cell; the cells tile the deck from its centre, so a remainder goes to the rim bars.
+// square: holes a x a; round: diameter a; slotted: a (across, y) x slot_length_m (along x).
+struct PunchedPlate {
+  double aperture_m = 0.0;        // a
+  double bar_width_m = 0.0;       // w between neighbouring holes
+  HoleShape hole = HoleShape::square;
+  double slot_length_m = 0.0;     // only for slotted holes; >= aperture_m
+};
+
+// Woven wire mesh: straight cylindrical wires of diameter w along x and along y at pitch a + w,
+// crossing in one plane, wire tops at z = 0.
+struct WovenWire {
+  double aperture_m = 0.0;
+  double wire_diameter_m = 0.0;
+};
+
+using DeckSurface = std::variant<PunchedPlate, WovenWire>;
+
+struct Deck {
+  double length_m = 0.06;          // along x
+  double width_m = 0.06;           // along y
+  double thickness_m = 1.0e-3;     // plate thickness (woven wire: ignored, the wire diameter counts)
+  double inclination_rad = 0.0;    // alpha, deck x axis tilted downwards in +x
+  double side_wall_height_m = 0.04;  // side walls from the underside to this height above the top
+  DeckSurface surface = PunchedPlate{0.005, 0.001};
+};
+
+// ---- motion (prescribed kinematics, deck frame) ------------------------------------------------
+
+// X(t) = A sin(2 pi f t) along (cos beta, 0, sin beta), beta = stroke angle to the deck plane.
+struct LinearMotion {
+  double frequency_hz = 25.0;
+  double amplitude_m = 2.0e-3;
+  double stroke_angle_rad = 0.7853981633974483;
+};
+
+// X(t) = r (cos(2 pi f t) - 1, 0, sin(2 pi f t)) in the x-z plane (starts at rest position).
+struct CircularMotion {
+  double frequency_hz = 25.0;
+  double radius_m = 1.0e-3;
+};
+
+// Ellipse with semi-axes a (major) and b (minor); the major axis at angle beta to the deck plane in
+// the x-z plane: X(t) = a (cos wt - 1) e_major + b sin wt e_minor.
+struct EllipticalMotion {
+  double frequency_hz = 25.0;
+  double major_amplitude_m = 2.0e-3;
+  double minor_amplitude_m = 1.0e-3;
+  double angle_rad = 0.7853981633974483;
+};
+
+using DeckMotion = std::variant<LinearMotion, CircularMotion, EllipticalMotion>;
+
+// ---- run control ------------------------------------------------------------------------------
+
+struct FixedTimeStep {
+  double dt_s = 0.0;
+};
+// dt = fraction * smallest contact time over all pairs the scene can form.
+struct ContactTimeFraction {
+  double fraction = 0.05;
+};
+using TimeStep = std::variant<FixedTimeStep, ContactTimeFraction>;
+
+struct RunControl {
+  double settle_time_s = 0.3;       // deck at rest on a blanking plate at the underside
+  double simulated_time_s = 3.0;    // vibrated time after the blanking plate is removed at t = 0
+  double output_interval_s = 0.01;  // residual sample spacing (rounded to whole steps)
+  TimeStep time_step = ContactTimeFraction{0.05};
+  // A time step above the smallest contact time is refused unless explicitly allowed.
+  bool allow_unsafe_time_step = false;
+  std::uint64_t seed = 1;
+  // Verlet skin of the linked-cell neighbour list; default chosen by the solver when absent.
+  std::optional<double> neighbor_skin_m;
+  // Deletion floor: particles this far below the deck underside are removed from the simulation
+  // (they have long been counted as passed).
+  double deletion_depth_m = 0.02;
+};
+
+struct Scene {
+  std::string name = "scene";
+  Particles particles;
+  Material material;
+  Deck deck;
+  DeckMotion motion = LinearMotion{};
+  RunControl run;
+  double gravity_m_s2 = 9.81;
+};
+
+}  // namespace sievebench::solver

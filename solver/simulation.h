@@ -1,0 +1,71 @@
+// The run function: RunResult run(const Scene&, const RunHooks&).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "solver/result.h"
+#include "solver/scene.h"
+
+namespace sievebench::solver {
+
+// A problem found in a Scene: `path` is the JSON Pointer of the offending field in the scene JSON
+// layout of jobs/scene_json.h (e.g. "/run/time_step"), `message` says what is wrong.
+struct Problem {
+  std::string path;
+  std::string message;
+};
+
+// Thrown by run() when the scene is invalid; carries every problem at once.
+class SceneError : public std::runtime_error {
+ public:
+  explicit SceneError(std::vector<Problem> problems);
+  const std::vector<Problem>& problems() const { return problems_; }
+
+ private:
+  std::vector<Problem> problems_;
+};
+
+// Physical validation (values the JSON layer cannot judge alone): positive sizes, restitution in
+// (0, 1], a time step not above the smallest contact time unless allowed, particles that fit the box,
+// an output interval of at least one step, ... Returns all problems; empty means runnable.
+std::vector<Problem> validate(const Scene& scene);
+
+enum class Phase { settle, vibrate };
+
+struct Progress {
+  Phase phase = Phase::settle;
+  double t_s = 0.0;         // settle: from -settle_time_s to 0; vibrate: 0 .. simulated_time_s
+  double t_end_s = 0.0;     // end of the current phase
+  double fraction = 0.0;    // overall progress in [0, 1] (settle + vibrate steps)
+  std::int64_t step = 0;
+  int particles_in_simulation = 0;
+};
+
+// Positions of every particle still in the simulation, for snapshots (VTK) at output times.
+struct Frame {
+  double t_s = 0.0;
+  std::vector<int> id;
+  std::vector<int> size_class;
+  std::vector<double> radius_m;
+  std::vector<double> x_m, y_m, z_m;      // deck-at-rest frame
+  std::vector<double> vx_m_s, vy_m_s, vz_m_s;
+};
+
+struct RunHooks {
+  // Called about every `progress_every_steps` steps; returning false stops the run
+  // (StopReason::stopped_by_hook, results so far kept).
+  std::function<bool(const Progress&)> on_progress;
+  std::int64_t progress_every_steps = 2000;
+  // Called at every output time of the vibrated phase when set (costly: copies the state).
+  std::function<void(const Frame&)> on_frame;
+};
+
+// Runs settle + vibration. Throws SceneError if validate() finds problems; otherwise never throws
+// for physical reasons: blow-ups end with StopReason::unstable and an Instability record.
+RunResult run(const Scene& scene, const RunHooks& hooks = {});
+
+}  // namespace sievebench::solver
