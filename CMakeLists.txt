@@ -38,6 +38,7 @@ add_subdirectory(solver)
 add_subdirectory(fitting)
 add_subdirectory(db)
 add_subdirectory(jobs)
+add_subdirectory(bench)
 add_subdirectory(cli)
 
 if(SIEVEBENCH_BUILD_TESTS)

@@ -10,7 +10,8 @@ BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
 
 PACKAGES=(cmake g++ make git pkg-config libeigen3-dev libsqlite3-dev sqlite3 nlohmann-json3-dev
-          libceres-dev libgtest-dev libgmock-dev libcli11-dev gnuplot-nox)
+          libceres-dev libgtest-dev libgmock-dev libcli11-dev libssl-dev gnuplot-nox
+          slurm-wlm munge)
 
 install_packages() {
   local missing=()

@@ -1,1 +1,34 @@
-# Placeholder until the CLI lands.
+add_executable(sievebench
+  main.cpp
+  commands.cpp
+  progress.cpp
+  run_output.cpp
+  scene_file.cpp
+  cmd_scene.cpp
+  cmd_simulate.cpp
+  cmd_init.cpp
+  cmd_submit.cpp
+  cmd_work.cpp
+  cmd_worker.cpp
+  cmd_status.cpp
+  cmd_show.cpp
+  cmd_query.cpp
+  cmd_export.cpp
+  cmd_export_liggghts.cpp
+  cmd_rerun.cpp
+  cmd_cancel.cpp
+  cmd_demo.cpp
+  cmd_fit.cpp
+  cmd_fit_csv.cpp
+  cmd_rank.cpp
+  batch_csv.cpp
+  ranking_output.cpp
+  cmd_bench.cpp
+  stop_signals.cpp
+  status_output.cpp
+  submit_output.cpp
+  table.cpp
+  work_runner.cpp)
+target_include_directories(sievebench PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(sievebench PRIVATE sievebench::jobs sievebench_bench_scenes CLI11::CLI11 nlohmann_json::nlohmann_json
+                      sievebench_version sievebench_warnings)

@@ -1,4 +1,13 @@
-# Placeholder: the module's owner replaces this with its explicit source list.
-add_library(sievebench_db INTERFACE)
+add_library(sievebench_db STATIC
+  sqlite.cpp
+  migrations.cpp
+  sweep_store.cpp
+  job_queue.cpp
+  job_listing.cpp
+  result_store.cpp
+  fit_store.cpp
+  report_queries.cpp
+  backend_store.cpp)
 add_library(sievebench::db ALIAS sievebench_db)
-target_include_directories(sievebench_db INTERFACE ${PROJECT_SOURCE_DIR})
+target_include_directories(sievebench_db PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sievebench_db PUBLIC SQLite::SQLite3 PRIVATE sievebench_warnings)

@@ -1,4 +1,26 @@
-# Placeholder: the module's owner replaces this with its explicit source list.
-add_library(sievebench_jobs INTERFACE)
+find_package(OpenSSL REQUIRED)
+
+add_library(sievebench_jobs STATIC
+  canonical.cpp
+  convert.cpp
+  example_scene.cpp
+  fake_run.cpp
+  fit_stage.cpp
+  json_reader.cpp
+  json_text.cpp
+  liggghts_export.cpp
+  pool.cpp
+  problem.cpp
+  ranking.cpp
+  scene_json.cpp
+  service.cpp
+  submit.cpp
+  sweep_spec.cpp
+  worker.cpp
+)
 add_library(sievebench::jobs ALIAS sievebench_jobs)
-target_include_directories(sievebench_jobs INTERFACE ${PROJECT_SOURCE_DIR})
+target_include_directories(sievebench_jobs PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sievebench_jobs
+  PUBLIC sievebench::solver sievebench::fitting sievebench::db nlohmann_json::nlohmann_json
+  PRIVATE OpenSSL::Crypto sievebench_version sievebench_warnings)
+add_subdirectory(slurm)

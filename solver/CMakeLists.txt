@@ -1,4 +1,20 @@
-# Placeholder: the module's owner replaces this with its explicit source list.
-add_library(sievebench_solver INTERFACE)
+add_library(sievebench_solver STATIC
+  contact/collide.cpp
+  deck/deck_geometry.cpp
+  deck/deck_motion.cpp
+  engine.cpp
+  insertion.cpp
+  material.cpp
+  neighbor/neighbor_list.cpp
+  packing_csv.cpp
+  shape/mass_properties.cpp
+  shape/shape_library.cpp
+  shape/shape_properties.cpp
+  shape/sieve_size.cpp
+  simulation.cpp
+  time_step.cpp
+  validate.cpp
+)
 add_library(sievebench::solver ALIAS sievebench_solver)
-target_include_directories(sievebench_solver INTERFACE ${PROJECT_SOURCE_DIR})
+target_include_directories(sievebench_solver PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sievebench_solver PUBLIC Eigen3::Eigen PRIVATE sievebench_warnings)

@@ -10,7 +10,12 @@ namespace sievebench::solver {
 
 struct ClassSummary {
   std::string name;
-  double diameter_m = 0.0;        // sphere diameter (clumps: sieve diameter)
+  // Sphere diameter; clumps: the sieve diameter (smallest square aperture passed in the best
+  // orientation), by which clump samples are classed — as a sieve analysis would.
+  double diameter_m = 0.0;
+  double sieve_diameter_m = 0.0;              // = diameter_m (spheres and clumps)
+  double volume_equivalent_diameter_m = 0.0;  // (6 V / pi)^(1/3); = diameter_m for spheres
+  int member_spheres = 1;                     // spheres per particle (1 for a sphere)
   double particle_mass_kg = 0.0;  // mass of one particle of the class
   int initial_count = 0;          // on the screen at t = 0 (after settling)
   double initial_mass_kg = 0.0;
@@ -29,6 +34,10 @@ struct PassageEvent {
   int particle_id = 0;
   int size_class = 0;
   double t_s = 0.0;
+  // Contact onsets with the deck surface (plate or mesh; not side walls or the blanking plate) during
+  // the vibrated phase before passing: a step with deck contact after a step without. A contact
+  // already in progress at t = 0 counts as one. 0 = passed without touching the deck.
+  int deck_contacts = 0;
 };
 
 struct Diagnostics {
@@ -40,8 +49,10 @@ struct Diagnostics {
   double settle_wall_s = 0.0, settle_cpu_s = 0.0;
   double vibrate_wall_s = 0.0, vibrate_cpu_s = 0.0;
   double wall_time_s = 0.0, cpu_time_s = 0.0;
-  std::int64_t particle_steps = 0;     // sum over vibrate steps of particles in the simulation
+  std::int64_t particle_steps = 0;     // sum over vibrate steps of particles (spheres + clumps) in the simulation
   double particle_steps_per_s = 0.0;   // particle_steps / vibrate_cpu_s
+  std::int64_t sphere_steps = 0;       // same, counting every free sphere and clump member sphere
+  double sphere_steps_per_s = 0.0;     // sphere_steps / vibrate_cpu_s
   double pass_plane_z_m = 0.0;         // passage criterion plane (deck frame)
   std::int64_t neighbor_rebuilds = 0;
   double neighbor_skin_m = 0.0;

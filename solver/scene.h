@@ -23,20 +23,87 @@ namespace sievebench::solver {
 // A single sphere of the class diameter.
 struct SphereShape {};
 
-// Shapes a size class may use; the multi-sphere clump issue adds Clump alternatives here.
-using ShapeSpec = std::variant<SphereShape>;
+// Multi-sphere clumps (solver/shape/): rigid unions of member spheres. Every clump shape below is
+// dimensionless; the solver scales it uniformly so that its SIEVE DIAMETER (smallest square
+// aperture it passes in its best orientation, solver/shape/sieve_size.h) equals the class
+// `diameter_m`. Member spheres may overlap (mass properties count the union once).
+
+// Rod: `sphere_count` equal spheres of diameter d with centres equally spaced on a line; total
+// length L = aspect_ratio * d (tip to tip). Requires aspect_ratio >= 1, sphere_count >= 2 and a
+// centre spacing (L - d) / (sphere_count - 1) <= d (no gaps). Sieve diameter = d.
+struct RodShape {
+  double aspect_ratio = 3.0;
+  int sphere_count = 3;
+  bool operator==(const RodShape&) const = default;
+};
+
+// Platelet / disc: one layer of equal spheres of diameter t (the thickness) on a square lattice in
+// the body x-y plane, `spheres_across` centres along a diameter D = aspect_ratio * t (rim to rim),
+// keeping the lattice points within (D - t)/2 of the centre. aspect_ratio >= 1, spheres_across >= 2,
+// lattice spacing (D - t)/(spheres_across - 1) <= t.
+struct DiscShape {
+  double aspect_ratio = 4.0;
+  int spheres_across = 4;
+  bool operator==(const DiscShape&) const = default;
+};
+
+// Cuboid: nx x ny x nz lattice of equal spheres of diameter d, centre spacing spacing_ratio * d
+// (spacing_ratio in (0, 1]: touching at 1, overlapping below).
+struct CuboidShape {
+  int nx = 2, ny = 2, nz = 2;
+  double spacing_ratio = 1.0;
+  bool operator==(const CuboidShape&) const = default;
+};
+
+// Four equal spheres of diameter d at the vertices of a regular tetrahedron of edge spacing_ratio * d
+// (spacing_ratio in (0, 1]).
+struct TetrahedronShape {
+  double spacing_ratio = 1.0;
+  bool operator==(const TetrahedronShape&) const = default;
+};
+
+// Two equal spheres of diameter d, centre distance spacing_ratio * d (in (0, 1]). Sieve diameter = d.
+struct DumbbellShape {
+  double spacing_ratio = 1.0;
+  bool operator==(const DumbbellShape&) const = default;
+};
+
+// One member of a user-defined clump, in an arbitrary length unit: only ratios matter, the clump is
+// scaled to the class diameter (sieve diameter).
+struct ClumpMember {
+  double x = 0.0, y = 0.0, z = 0.0;
+  double radius = 0.0;
+  bool operator==(const ClumpMember&) const = default;
+};
+
+// User-defined clump: 1 .. kMaxClumpMembers members (a one-member clump is a sphere treated as a
+// rigid body: the check that the body path reproduces the sphere path).
+struct UserClumpShape {
+  std::vector<ClumpMember> members;
+  bool operator==(const UserClumpShape&) const = default;
+};
+
+inline constexpr int kMaxClumpMembers = 512;
+
+// Shapes a size class may use (closed set; adding one = a struct here + a row in
+// solver/shape/shape_library.cpp + the JSON keyword row in jobs/scene_json.cpp).
+using ShapeSpec = std::variant<SphereShape, RodShape, DiscShape, CuboidShape, TetrahedronShape, DumbbellShape,
+                               UserClumpShape>;
 
 // One size class. Exactly one of `count` (> 0) or `mass_fraction` (in (0, 1]) is used:
 // with mass fractions the class count is round(mass_fraction * total_mass_kg / particle mass).
 struct SizeClass {
   std::string name;            // e.g. "fines"; unique within the scene
-  double diameter_m = 0.0;     // sphere diameter (> 0)
+  // Sphere diameter; for clump shapes the sieve diameter (the size a sieve analysis assigns the
+  // particle), to which the clump geometry is scaled. > 0.
+  double diameter_m = 0.0;
   std::optional<int> count;    // number of particles
   std::optional<double> mass_fraction;
   ShapeSpec shape = SphereShape{};
 };
 
-// Seeded random sequential addition, largest particles first, in the box
+// Seeded random sequential addition, largest particles first, in the box (clumps: uniformly random
+// orientation, the whole oriented body inside the box, member-sphere overlap checks; insertion.h)
 // x in [-L/2 + r + gap, L/2 - r - gap], y likewise with W, z in [z_min_m + r, z_max_m - r]
 // (deck frame). Overlaps with previously placed particles closer than `min_gap_m` are rejected;
 // after `max_attempts_per_particle` failures for one particle the packing fails with a clear error.
@@ -48,11 +115,14 @@ struct RandomPacking {
 };
 
 // One particle placed explicitly (deck frame, before settling).
+// Clumps: (x, y, z) is the centre of mass and q the unit quaternion (w, x, y, z) rotating the body
+// (principal) frame into the deck frame; spheres ignore q. CSV imports give the identity.
 struct PlacedParticle {
   int id = 0;
   int size_class = 0;          // index into Particles::classes
   double diameter_m = 0.0;
   double x_m = 0.0, y_m = 0.0, z_m = 0.0;
+  double qw = 1.0, qx = 0.0, qy = 0.0, qz = 0.0;
 };
 
 // Packing imported from a CSV `id,type,d_m,x_m,y_m,z_m` (type = 1-based class index), already read

@@ -45,7 +45,8 @@ struct Progress {
   int particles_in_simulation = 0;
 };
 
-// Positions of every particle still in the simulation, for snapshots (VTK) at output times.
+// Positions of every sphere still in the simulation, for snapshots (VTK) at output times; clump
+// member spheres appear individually and carry their clump's id and class.
 struct Frame {
   double t_s = 0.0;
   std::vector<int> id;

@@ -1,0 +1,101 @@
+// `sievebench bench g1 [--json]`: the gauge-scene benchmark (BENCHMARKS.md). Runs the settle and the
+// vibrated phase of a gauge scene and prints wall and CPU seconds for each, particle-steps/s, and
+// the remaining fraction per class at 0.25, 0.5, 1, 1.5, 2, 3 s next to the reference band.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "bench/g1_scene.h"
+#include "bench/gauge.h"
+#include "cli/command.h"
+#include "cli/run_output.h"
+#include "sievebench/version.h"
+
+namespace sievebench::cli {
+namespace {
+
+std::string time_key(double t_s) {
+  std::ostringstream key;
+  key << t_s;  // 0.25, 0.5, 1, 1.5, 2, 3
+  return key.str();
+}
+
+nlohmann::json report_json(const std::string& scene_name, const bench::BenchReport& r) {
+  nlohmann::json fractions = nlohmann::json::object();
+  for (std::size_t k = 0; k < r.result.classes.size(); ++k) {
+    nlohmann::json per_time = nlohmann::json::object();
+    for (const auto& at : r.residuals) per_time[time_key(at.t_s)] = at.remaining[k];
+    fractions[r.result.classes[k].name] = per_time;
+  }
+  return {{"scene", scene_name},
+          {"git_hash", kGitHash},
+          {"stop_reason", stop_reason_name(r.stop_reason)},
+          {"settle_wall_s", r.settle_wall_s},
+          {"settle_cpu_s", r.settle_cpu_s},
+          {"vibrate_wall_s", r.vibrate_wall_s},
+          {"vibrate_cpu_s", r.vibrate_cpu_s},
+          {"particle_steps", r.particle_steps},
+          {"particle_steps_per_s", r.particle_steps_per_s},
+          {"steps", r.steps},
+          {"dt_s", r.result.diagnostics.dt_s},
+          {"neighbor_rebuilds", r.neighbor_rebuilds},
+          {"max_overlap_ratio", r.max_overlap_ratio},
+          {"remaining_fraction", fractions}};
+}
+
+void print_report(const std::string& scene_name, const bench::BenchReport& r, std::ostream& out) {
+  out << "gauge scene " << scene_name << " (" << kGitHash << "), stop: "
+      << stop_reason_name(r.stop_reason) << "\n"
+      << std::fixed << std::setprecision(2) << "settle   wall " << r.settle_wall_s << " s, CPU "
+      << r.settle_cpu_s << " s\nvibrate  wall " << r.vibrate_wall_s << " s, CPU "
+      << r.vibrate_cpu_s << " s\n"
+      << std::scientific << std::setprecision(3) << "particle-steps " << double(r.particle_steps)
+      << ", " << r.particle_steps_per_s << " particle-steps/s (vibrated, per CPU second)\n\n"
+      << std::fixed << std::setprecision(3);
+  const auto& band = bench::g1_reference_band();
+  out << std::setw(6) << "t_s";
+  for (const auto& c : r.result.classes) out << std::setw(10) << c.name;
+  if (scene_name == "g1") out << "   reference band (LIGGGHTS, G1.md): fines | near";
+  out << "\n";
+  for (const auto& at : r.residuals) {
+    out << std::setw(6) << at.t_s;
+    for (double f : at.remaining) out << std::setw(10) << f;
+    if (scene_name == "g1") {
+      for (const auto& b : band) {
+        if (b.t_s == at.t_s) {
+          out << "   " << b.lo[0] << "-" << b.hi[0] << " | " << b.lo[1] << "-" << b.hi[1];
+        }
+      }
+    }
+    out << "\n";
+  }
+}
+
+}  // namespace
+
+Action setup_bench(CLI::App& app) {
+  struct Options {
+    std::string scene;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("SCENE", o->scene, "gauge scene: g1 (spheres, BENCHMARKS.md)")
+      ->required()
+      ->check(CLI::IsMember({"g1"}));
+  app.add_flag("--json", o->json, "print one JSON object (for scripts comparing runs)");
+  return [o]() {
+    const bench::BenchReport report = bench::run_gauge(bench::g1_scene());
+    if (o->json) {
+      std::cout << report_json(o->scene, report).dump(2) << "\n";
+    } else {
+      print_report(o->scene, report, std::cout);
+    }
+    return report.stop_reason == solver::StopReason::completed ? kExitOk : kExitFailure;
+  };
+}
+
+}  // namespace sievebench::cli

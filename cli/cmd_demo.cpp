@@ -1,0 +1,46 @@
+// `sievebench demo`: the embedded default job. The built-in demo sweep (jobs::demo_sweep_json())
+// end to end into ./sievebench.db: init, submit, work with one worker per core, status summary.
+// Idempotent: a second run reuses the database; the resubmit adds nothing and work ends at once.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "cli/command.h"
+#include "cli/status_output.h"
+#include "cli/submit_output.h"
+#include "cli/table.h"
+#include "cli/work_runner.h"
+#include "jobs/clock.h"
+#include "jobs/example_scene.h"
+#include "jobs/service.h"
+#include "jobs/submit.h"
+
+namespace sievebench::cli {
+
+Action setup_demo(CLI::App& app) {
+  auto o = std::make_shared<WorkRequest>();
+  o->db_path = "./sievebench.db";
+  o->workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  add_db_option(app, o->db_path);
+  app.add_option("-j,--jobs", o->workers, "worker processes (default: number of cores)")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  return [o]() {
+    std::cout << "demo: database " << o->db_path << "\n";
+    { jobs::Service init = jobs::Service::open(o->db_path, jobs::DbAccess::create); }
+    const jobs::SubmitReport r = jobs::submit_sweep(jobs::demo_sweep_json(), std::filesystem::current_path(),
+                                                    o->db_path, false, jobs::SystemClock{});
+    print_submit_report(r, o->db_path, std::cout);
+    const int rc = run_work(*o);
+    jobs::Service s = jobs::Service::open(o->db_path, jobs::DbAccess::read_only);
+    std::cout << "\n";
+    print_status(s, r.sweep_id, Format::table, std::cout);
+    // The fitting stage (fit every stored run for the sweep's fit_models, print the model ranking)
+    // runs here once it is integrated; it reads the runs stored above and is idempotent too.
+    return rc;
+  };
+}
+
+}  // namespace sievebench::cli

@@ -1,0 +1,73 @@
+// `sievebench export [--sweep S] [--out FILE]`: residual histories (one row per run, class and
+// sample time) as CSV, to stdout or a file (written to FILE.tmp, renamed when complete).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "cli/command.h"
+#include "cli/table.h"
+#include "jobs/service.h"
+
+namespace sievebench::cli {
+namespace {
+
+std::string csv_text(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char ch : s) {
+    if (ch == '"') out += '"';
+    out += ch;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+Action setup_export(CLI::App& app) {
+  struct Options {
+    std::string db = "./sievebench.db", sweep, out;
+  };
+  auto o = std::make_shared<Options>();
+  add_db_option(app, o->db);
+  app.add_option("--sweep", o->sweep, "sweep name or id (default: all)");
+  app.add_option("--out", o->out, "CSV file (default: stdout)");
+  return [o]() {
+    jobs::Service s = jobs::Service::open(o->db, jobs::DbAccess::read_only);
+    std::optional<db::SweepId> sweep;
+    if (!o->sweep.empty()) sweep = s.resolve_sweep(o->sweep).id;
+    std::ofstream file;
+    const std::string tmp = o->out + ".tmp";
+    if (!o->out.empty()) {
+      file.open(tmp, std::ios::binary | std::ios::trunc);
+      if (!file) throw std::runtime_error("cannot write " + tmp);
+    }
+    std::ostream& out = o->out.empty() ? std::cout : file;
+    out << std::setprecision(17);
+    out << "run_id,job_id,sweep,case_key,seed,size_class,class_name,diameter_m,t_s,mass_kg,count,"
+           "remaining_fraction,axes_json\n";
+    std::int64_t n = 0;
+    s.for_each_residual_row(sweep, [&](const db::ResidualExportRow& r) {
+      out << r.run_id.value << ',' << r.job_id.value << ',' << csv_text(r.sweep_name) << ',' << r.case_key << ','
+          << r.seed << ',' << r.size_class << ',' << csv_text(r.class_name) << ',' << r.diameter_m << ',' << r.t_s
+          << ',' << r.mass_kg << ',' << r.count << ',';
+      if (r.remaining_fraction) out << *r.remaining_fraction;
+      out << ',' << csv_text(r.axes_json) << '\n';
+      ++n;
+    });
+    if (!o->out.empty()) {
+      file.close();
+      if (!file) throw std::runtime_error("writing " + tmp + " failed");
+      std::filesystem::rename(tmp, o->out);
+      std::cerr << "export: " << n << " rows written to " << o->out << "\n";
+    }
+    return kExitOk;
+  };
+}
+
+}  // namespace sievebench::cli

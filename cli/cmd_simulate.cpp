@@ -1,0 +1,70 @@
+// `sievebench simulate SCENE.json [--out CSV] [--vtk DIR]`: one DEM run without a database.
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/command.h"
+#include "cli/progress.h"
+#include "cli/run_output.h"
+#include "cli/scene_file.h"
+#include "solver/simulation.h"
+
+namespace sievebench::cli {
+
+Action setup_simulate(CLI::App& app) {
+  struct Options {
+    std::string scene;
+    std::string out;
+    std::string vtk;
+    bool quiet = false;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("SCENE", o->scene, "scene JSON file (see `sievebench scene --example`)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--out", o->out, "write the residual curve (every output interval) as CSV");
+  app.add_option("--vtk", o->vtk, "write a VTK particle snapshot per output interval into DIR");
+  app.add_flag("--quiet", o->quiet, "no progress line");
+  return [o]() {
+    const solver::Scene scene = load_scene_file(o->scene);
+    ProgressLine progress("simulate", !o->quiet && ProgressLine::is_terminal());
+    solver::RunHooks hooks;
+    hooks.on_progress = [&progress](const solver::Progress& p) {
+      std::ostringstream detail;
+      detail << (p.phase == solver::Phase::settle ? "settle" : "vibrate") << " t=" << p.t_s
+             << " s, " << p.particles_in_simulation << " particles";
+      progress.update(p.fraction, detail.str());
+      return true;
+    };
+    std::vector<std::pair<double, std::string>> frames;
+    if (!o->vtk.empty()) {
+      std::filesystem::create_directories(o->vtk);
+      hooks.on_frame = [&o, &frames](const solver::Frame& frame) {
+        std::ostringstream name;
+        name << "frame_" << std::setw(6) << std::setfill('0') << frames.size() << ".vtk";
+        write_vtk_frame(frame, std::filesystem::path(o->vtk) / name.str());
+        frames.emplace_back(frame.t_s, name.str());
+      };
+    }
+    const solver::RunResult result = solver::run(scene, hooks);
+    progress.finish();
+    if (!frames.empty()) write_series_index(o->vtk, frames);
+    if (!o->out.empty()) {
+      std::ofstream csv(o->out);
+      if (!csv) throw std::runtime_error("cannot write " + o->out);
+      write_residual_csv(result, csv);
+    }
+    std::cout << "scene " << scene.name << " (seed " << scene.run.seed << ")\n";
+    print_run_summary(result, std::cout);
+    if (!o->out.empty()) std::cout << "residual curve written to " << o->out << "\n";
+    if (!frames.empty()) std::cout << frames.size() << " VTK frames written to " << o->vtk << "\n";
+    return result.stop_reason == solver::StopReason::completed ? kExitOk : kExitFailure;
+  };
+}
+
+}  // namespace sievebench::cli

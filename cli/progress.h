@@ -1,0 +1,32 @@
+// Progress line with ETA for long commands, drawn on stderr only when stderr is a terminal.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace sievebench::cli {
+
+class ProgressLine {
+ public:
+  // `enabled` = draw at all (default: stderr is a TTY).
+  explicit ProgressLine(std::string label, bool enabled = is_terminal());
+  ~ProgressLine();
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+
+  // fraction in [0, 1]; `detail` is shown after the bar. Redraws at most ~10 times a second.
+  void update(double fraction, const std::string& detail = {});
+  // Clears the line (called by the destructor).
+  void finish();
+
+  static bool is_terminal();
+
+ private:
+  std::string label_;
+  bool enabled_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_draw_;
+};
+
+}  // namespace sievebench::cli

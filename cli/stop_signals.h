@@ -1,0 +1,16 @@
+// SIGINT/SIGTERM handling of the long-running commands (work, worker, demo): the handler only
+// counts signals; the loops poll the counter and stop gracefully (see jobs/worker.h, jobs/pool.h).
+#pragma once
+
+#include <atomic>
+
+namespace sievebench::cli {
+
+// Installs the handlers (idempotent; no SA_RESTART) and returns the process-wide counters.
+struct StopSignals {
+  std::atomic<int> count{0};
+  std::atomic<bool> requested{false};
+};
+StopSignals& install_stop_handlers();
+
+}  // namespace sievebench::cli

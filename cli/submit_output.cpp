@@ -1,0 +1,25 @@
+#include "cli/submit_output.h"
+
+namespace sievebench::cli {
+
+void print_submit_report(const jobs::SubmitReport& r, const std::string& db_path, std::ostream& out) {
+  out << (r.dry_run ? "dry run: sweep '" : "sweep '") << r.sweep_name << "'";
+  if (r.sweep_id) out << " (id " << r.sweep_id->value << ")";
+  out << ": " << r.n_jobs << " jobs (" << r.n_points << " points), ";
+  if (r.dry_run) {
+    out << r.n_new << " would be new, " << r.n_existing << " already present";
+    out << (r.sweep_created ? "; the sweep would be created in " : "; sweep exists in ") << db_path << "\n";
+  } else {
+    out << r.n_new << " new, " << r.n_existing << " already present"
+        << (r.sweep_created ? " (new sweep in " : " (existing sweep in ") << db_path << ")\n";
+  }
+}
+
+void print_problems(const std::string& file, const jobs::ProblemsError& e, std::ostream& out) {
+  const auto& problems = e.problems();
+  out << file << ": " << problems.size() << (problems.size() == 1 ? " problem" : " problems")
+      << " (nothing submitted)\n";
+  for (const jobs::Problem& p : problems) out << "  " << jobs::format_problem(p) << "\n";
+}
+
+}  // namespace sievebench::cli

@@ -1,0 +1,110 @@
+#include "db/sweep_store.h"
+
+#include <stdexcept>
+#include <string>
+#include <unordered_set>
+
+namespace sievebench::db {
+namespace {
+
+constexpr std::string_view kSweepColumns =
+    "id, name, spec_json, spec_sha, priority, max_attempts, time_limit_s, fit_models_json, created_at";
+
+SweepRow read_sweep(Statement& s) {
+  SweepRow r;
+  r.id = SweepId{s.column_int64(0)};
+  r.name = s.column_text(1);
+  r.spec_json = s.column_text(2);
+  r.spec_sha = s.column_text(3);
+  r.priority = s.column_int(4);
+  r.max_attempts = s.column_int(5);
+  r.time_limit_s = s.column_optional_double(6);
+  r.fit_models_json = s.column_text(7);
+  r.created_at = s.column_double(8);
+  return r;
+}
+
+void validate(const SweepSpec& sweep, const std::vector<NewJob>& jobs) {
+  if (sweep.name.empty()) throw std::invalid_argument("/name: sweep name must not be empty");
+  if (sweep.max_attempts < 1) throw std::invalid_argument("/max_attempts: must be >= 1");
+  std::unordered_set<std::string_view> keys;
+  keys.reserve(jobs.size());
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    if (jobs[i].case_key.empty()) {
+      throw std::invalid_argument("job " + std::to_string(i) + ": case_key must not be empty");
+    }
+    if (!keys.insert(jobs[i].case_key).second) {
+      throw std::invalid_argument("job " + std::to_string(i) + ": duplicate case_key " + jobs[i].case_key);
+    }
+  }
+}
+
+}  // namespace
+
+SubmitResult insert_sweep(Connection& c, const SweepSpec& sweep, const std::vector<NewJob>& jobs, double now) {
+  validate(sweep, jobs);
+  ImmediateTransaction tx(c);
+  SubmitResult res;
+  {
+    auto ins = c.cached(
+        "INSERT INTO sweeps (name, spec_json, spec_sha, priority, max_attempts, time_limit_s, fit_models_json,"
+        " created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) ON CONFLICT(name) DO NOTHING RETURNING id");
+    ins->bind_all(sweep.name, sweep.spec_json, sweep.spec_sha, sweep.priority, sweep.max_attempts,
+                  sweep.time_limit_s, sweep.fit_models_json, now);
+    if (ins->step()) {
+      res.sweep_id = SweepId{ins->column_int64(0)};
+      res.sweep_created = true;
+      ins->run();
+    }
+  }
+  int priority = sweep.priority, max_attempts = sweep.max_attempts;
+  std::optional<double> time_limit_s = sweep.time_limit_s;
+  if (!res.sweep_created) {
+    auto sel = c.cached("SELECT id, priority, max_attempts, time_limit_s FROM sweeps WHERE name = ?1");
+    sel->bind(1, sweep.name);
+    if (!sel->step()) throw DbError(1, "sweep '" + sweep.name + "' vanished during insert");
+    res.sweep_id = SweepId{sel->column_int64(0)};
+    priority = sel->column_int(1);
+    max_attempts = sel->column_int(2);
+    time_limit_s = sel->column_optional_double(3);
+  }
+  auto job = c.cached(
+      "INSERT INTO jobs (sweep_id, case_key, params_json, axes_json, seed, priority, max_attempts, time_limit_s,"
+      " created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9) ON CONFLICT(sweep_id, case_key) DO NOTHING");
+  for (const NewJob& j : jobs) {
+    job->reset();
+    job->bind_all(res.sweep_id.value, j.case_key, j.params_json, j.axes_json, j.seed, j.priority.value_or(priority),
+                  max_attempts, time_limit_s, now);
+    job->run();
+    if (c.changes() == 1) {
+      ++res.n_new;
+    } else {
+      ++res.n_existing;
+    }
+  }
+  tx.commit();
+  return res;
+}
+
+std::optional<SweepRow> find_sweep(Connection& c, std::string_view name) {
+  auto s = c.cached("SELECT " + std::string(kSweepColumns) + " FROM sweeps WHERE name = ?1");
+  s->bind(1, name);
+  if (!s->step()) return std::nullopt;
+  return read_sweep(*s);
+}
+
+std::optional<SweepRow> get_sweep(Connection& c, SweepId id) {
+  auto s = c.cached("SELECT " + std::string(kSweepColumns) + " FROM sweeps WHERE id = ?1");
+  s->bind(1, id.value);
+  if (!s->step()) return std::nullopt;
+  return read_sweep(*s);
+}
+
+std::vector<SweepRow> list_sweeps(Connection& c) {
+  auto s = c.cached("SELECT " + std::string(kSweepColumns) + " FROM sweeps ORDER BY id");
+  std::vector<SweepRow> out;
+  while (s->step()) out.push_back(read_sweep(*s));
+  return out;
+}
+
+}  // namespace sievebench::db

@@ -1,0 +1,45 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fitting/curve.h"
+#include "fitting/fit_result.h"
+#include "fitting/starts.h"
+
+namespace ceres {
+class CostFunction;
+}
+
+namespace sievebench::fitting {
+
+// Data a residual functor reads. Residuals per curve with n samples: n (OLS: R_model - R at every
+// sample; Poisson: n - 1 interval increments plus the survivors at t_end), each times weights[j].
+struct ResidualData {
+  std::vector<PreparedCurve> curves;
+  std::vector<CurveInfo> info;
+  bool poisson = false;
+  std::vector<double> weights;  // one per residual; updated between IRLS solves
+  std::size_t n_residuals = 0;
+};
+
+// Type-erased model operations; built from a model struct by fitting/fit_model.h.
+struct ModelOps {
+  std::string name;
+  std::vector<std::string> param_names;
+  int n_params = 0;
+  bool joint = false;
+  std::size_t (*window_end)(const std::vector<double>& r) = nullptr;  // windowed models only
+  ceres::CostFunction* (*make_cost)(const ResidualData*) = nullptr;
+  double (*predict)(const double* q, double t_s, const CurveInfo&) = nullptr;
+  void (*to_user)(const double* q, double* u, double* du_dq) = nullptr;  // du_dq row-major p x p
+  void (*initial_guess)(const StartData&, double* q) = nullptr;
+  std::vector<double> lower, upper;  // internal bounds
+};
+
+// The whole fit of one model (fitting/fit.cpp): validation, windowing, multi-start, IRLS, checks,
+// covariance, metrics, predictive refit. curve_index selects the curve for single-curve models and
+// is ignored (-1) for joint models, which use every curve with a finite diameter_m.
+FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index, const FitOptions& opt);
+
+}  // namespace sievebench::fitting

@@ -1,0 +1,59 @@
+// The queue database as the CLI sees it: one object per command invocation, no SQLite types in the
+// interface (cli/ may use jobs/ and db/records.h only; design.md §2).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "db/job_listing.h"
+#include "db/records.h"
+
+namespace sievebench::jobs {
+
+enum class DbAccess {
+  create,     // create the file if needed and migrate the schema
+  existing,   // the file must exist (std::runtime_error naming it otherwise); migrated if older
+  read_only,  // the file must exist; SQLITE_OPEN_READONLY, no schema change
+};
+
+class Service {
+ public:
+  static Service open(const std::string& db_path, DbAccess access);
+  Service(Service&&) noexcept;
+  Service& operator=(Service&&) noexcept;
+  ~Service();
+
+  const std::string& path() const;
+  int schema_version();
+
+  // A sweep by name, or by numeric id when `name_or_id` is all digits and no sweep has that name.
+  // std::runtime_error listing the known sweeps if none matches.
+  db::SweepRow resolve_sweep(std::string_view name_or_id);
+  std::vector<db::SweepRow> sweeps();
+
+  db::StateCounts counts(std::optional<db::SweepId> sweep = std::nullopt);
+  std::vector<db::RunningJob> running(std::optional<db::SweepId> sweep = std::nullopt);
+  std::vector<db::FailedJob> failed(std::optional<db::SweepId> sweep = std::nullopt);
+  std::optional<db::JobDetail> job(db::JobId id);
+  std::vector<db::JobListRow> jobs(const db::JobListFilter& filter = {});
+
+  std::int64_t requeue(const db::RequeueFilter& filter);
+  std::int64_t cancel(const db::CancelFilter& filter);
+
+  // User SQL; only on a read_only Service (db::query_read_only refuses anything that writes).
+  db::QueryResult query(std::string_view sql, std::size_t max_rows);
+
+  void for_each_residual_row(std::optional<db::SweepId> sweep,
+                             const std::function<void(const db::ResidualExportRow&)>& row);
+
+ private:
+  struct Impl;
+  explicit Service(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sievebench::jobs

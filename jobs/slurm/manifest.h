@@ -1,0 +1,52 @@
+// Task manifest: what one Slurm array task runs. Written by the service at submit time into the
+// shared directory; `sievebench run-task MANIFEST` reads it on the compute node (never the DB).
+//
+// JSON: {"format_version": 1, "batch_id": "...", "task_index": 3, "result_dir": "/shared/r",
+//        "cases": [{"job_id": 17, "attempt": 1, "case_key": "ab12...", "time_limit_s": 600.0,
+//                   "scene": {<scene JSON, jobs/scene_json.h layout>}}, ...]}
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace sievebench::jobs::slurm {
+
+inline constexpr int kManifestFormatVersion = 1;
+
+struct ManifestCase {
+  std::int64_t job_id = 0;     // queue job id (the DB row), echoed into the result file
+  int attempt = 1;             // queue attempt number (fencing key together with job_id)
+  std::string case_key;        // content hash of the case; names its result files
+  double time_limit_s = 0.0;   // wall-clock budget of this case inside the task (> 0)
+  nlohmann::json scene;        // the case's scene document (validated by run-task, not here)
+};
+
+struct TaskManifest {
+  std::string batch_id;        // the submission this task belongs to (also the Slurm job name)
+  int task_index = 0;          // task number within the batch (chunk offset + SLURM_ARRAY_TASK_ID)
+  std::string result_dir;      // absolute directory for the case result files
+  std::vector<ManifestCase> cases;
+};
+
+nlohmann::json manifest_to_json(const TaskManifest& manifest);
+
+// Strict: wrong format_version, missing/unknown/mistyped fields, an empty case list, a relative
+// result_dir, an invalid case key or attempt, duplicate (case_key, attempt), time_limit_s <= 0,
+// or a scene that is not an object throw FormatError with the field's JSON Pointer.
+TaskManifest manifest_from_json(const nlohmann::json& value);
+
+// "task_<index>.json" (the batch script derives the same name from the array index).
+std::string manifest_file_name(int task_index);
+
+// Atomic write (tmp + fsync + rename). Validates first (same rules as manifest_from_json).
+void write_manifest(const std::filesystem::path& path, const TaskManifest& manifest);
+
+// Throws FormatError for unparsable or invalid content (pointer "" for a JSON syntax error),
+// std::system_error if the file cannot be read, std::runtime_error if it does not exist.
+TaskManifest read_manifest(const std::filesystem::path& path);
+
+}  // namespace sievebench::jobs::slurm

@@ -1,0 +1,106 @@
+// The worker loop: claim -> parse scene -> run (heartbeating the fenced lease) -> store | fail.
+//
+// Contract (design.md §6, queue-and-slurm.md §1):
+// * Every db call carries the fence (job id, attempt, worker id); a worker that lost its lease
+//   (reaped after expiry, cancelled) stops the run at the next progress call and writes nothing.
+// * A successful run is stored by db::complete in one transaction (runs + classes + samples +
+//   passages + job done). Nothing is ever half-written.
+// * Failure classes: scene rejected by parse/validation -> invalid_scene; StopReason::unstable ->
+//   unstable (message: cause, time, particle); wall time above the job's limit -> timeout;
+//   std::bad_alloc -> out_of_memory; any other exception -> error. invalid_scene, unstable and
+//   timeout are not retried (a DEM run is deterministic and there are no checkpoints, so a rerun
+//   would fail the same way); out_of_memory and error are retried after retry_delay_s while
+//   attempts remain.
+// * A stop request (SIGINT/SIGTERM via `stop`) ends the run at its next progress call and
+//   releases the job (db::release: back to queued, the attempt budget given back).
+// * No C++ exception escapes process_job(); run_loop() only throws if the database cannot be used
+//   at all (e.g. it cannot be opened).
+//
+// Heartbeats come from the run's progress hook (every lease_s / 3 of Clock time), so a run that
+// does not call its hook for longer than lease_s loses its lease; choose progress_every_steps and
+// lease_s accordingly.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "db/records.h"
+#include "db/sqlite.h"
+#include "jobs/clock.h"
+#include "solver/simulation.h"
+
+namespace sievebench::jobs {
+
+// solver::run, or a test double with the same contract.
+using RunFunction = std::function<solver::RunResult(const solver::Scene&, const solver::RunHooks&)>;
+
+struct WorkerOptions {
+  db::WorkerInfo identity;                  // worker_id must be unique among live workers
+  double lease_s = 60.0;                    // lease length; heartbeat every lease_s / 3
+  std::int64_t max_jobs = 0;                // stop after this many claimed jobs; 0 = no limit
+  bool exit_when_drained = true;            // stop when no job is queued or running anywhere
+  double idle_poll_s = 0.25;                // wait between claims when nothing is ready
+  double retry_delay_s = 5.0;               // run_after delay of a retried (error/oom) attempt
+  std::optional<double> default_time_limit_s;  // used when the job's sweep has no time_limit_s
+  std::int64_t progress_every_steps = 200;  // RunHooks::progress_every_steps
+  std::string solver_name = "dem";          // provenance of the run function (jobs/convert.h)
+};
+
+enum class JobOutcome { done, failed, requeued, released, lease_lost, abandoned };
+std::string_view to_string(JobOutcome outcome);
+
+struct JobReport {
+  db::JobId job;
+  int attempt = 0;
+  JobOutcome outcome = JobOutcome::done;
+  std::optional<db::FailureClass> failure_class;
+  std::string message;  // failure text, or what went wrong with the database
+};
+
+struct WorkerSummary {
+  std::int64_t claimed = 0, done = 0, failed = 0, requeued = 0, released = 0, lease_lost = 0, abandoned = 0;
+  bool stopped = false;  // ended by the stop flag
+};
+
+// "<hostname>:<pid>": the id a local worker process registers under, computable by its supervisor.
+std::string local_worker_id(long pid);
+db::WorkerInfo local_worker_info(long pid);
+
+class Worker {
+ public:
+  // `sleep` waits between idle polls (default: std::this_thread::sleep_for); tests inject one that
+  // advances a FakeClock. `stop` may be null.
+  Worker(db::Connection& connection, const Clock& clock, RunFunction run, WorkerOptions options,
+         const std::atomic<bool>* stop = nullptr, std::function<void(double)> sleep = {});
+
+  // One claimed job from start to end. Never throws.
+  JobReport process_job(const db::ClaimedJob& job);
+
+  // Claims and processes jobs until max_jobs, the stop flag, or (exit_when_drained) an empty queue.
+  // `on_job` is called after every job. Rethrows db::DbError after 20 consecutive failed claims
+  // (each already waited out the busy timeout): the database is unusable.
+  WorkerSummary run_loop(const std::function<void(const JobReport&)>& on_job = {});
+
+ private:
+  bool stop_requested() const { return stop_ != nullptr && stop_->load(); }
+  JobReport finish_failed(const db::ClaimedJob& job, db::FailureClass cls, const std::string& message,
+                          bool retryable);
+
+  db::Connection& c_;
+  const Clock& clock_;
+  RunFunction run_;
+  WorkerOptions o_;
+  const std::atomic<bool>* stop_;
+  std::function<void(double)> sleep_;
+};
+
+// A worker process's whole life on the database at `db_path` (which must exist and is migrated if
+// older): opens its own connection, runs run_loop with a SystemClock. Throws only if the database
+// cannot be opened.
+WorkerSummary run_worker(const std::string& db_path, RunFunction run, WorkerOptions options,
+                         const std::atomic<bool>* stop, const std::function<void(const JobReport&)>& on_job = {});
+
+}  // namespace sievebench::jobs

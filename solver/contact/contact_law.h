@@ -1,0 +1,100 @@
+// ContactLaw: the three orthogonal law axes of one pair kind, and the force of one contact.
+//
+// A scene uses one alternative per axis for every pair kind (particle-particle of classes i, j;
+// particle-wall of class i); only the parameters differ per kind. The engine therefore turns the
+// per-kind ContactLaws into typed tables (LawTables) and visits them ONCE per step, so the contact
+// loop is instantiated per (normal, tangential, rolling) combination.
+#pragma once
+
+#include <stdexcept>
+#include <type_traits>
+#include <variant>
+#include <vector>
+
+#include "solver/contact/contact_geometry.h"
+#include "solver/contact/normal_laws.h"
+#include "solver/contact/rolling_laws.h"
+#include "solver/contact/tangential_laws.h"
+#include "solver/material.h"
+
+namespace sievebench::solver {
+
+struct ContactLaw {
+  NormalLaw normal;
+  TangentialLaw tangential;
+  RollingLaw rolling;
+};
+
+// Law of one pair kind from its derived parameters. Friction laws: CoulombSpring when any pair kind
+// of the scene has mu > 0 (`use_friction`), else NoFriction; rolling: ConstantTorque when any kind
+// has mu_r > 0 (`use_rolling`), else NoRolling.
+inline ContactLaw make_contact_law(const PairParams& p, bool clip_attractive, bool use_friction, bool use_rolling) {
+  ContactLaw law{LinearSpringDashpot{p.k_n, p.gamma_n, clip_attractive}, NoFriction{}, NoRolling{}};
+  if (use_friction) law.tangential = CoulombSpring{p.k_t, p.mu};
+  if (use_rolling) law.rolling = ConstantTorque{p.mu_r};
+  return law;
+}
+
+// Force and torques of one contact (on i; the partner gets -force and the rolling torque negated).
+struct ContactForce {
+  Vec3 force = Vec3::Zero();
+  Vec3 torque_i = Vec3::Zero();   // about i's centre
+  Vec3 torque_j = Vec3::Zero();   // about j's centre (particles only)
+  double normal_total = 0.0;      // F_n incl. damping (> 0 repulsive) [N]
+};
+
+// Always inlined: it is the body of the engine's contact loops.
+template <class N, class T, class R>
+[[gnu::always_inline]] inline ContactForce contact_force(const N& normal, const T& tangential, const R& rolling, const ContactGeometry& g,
+                           double dt, Vec3& history) {
+  const NormalForce fn = normal_force(normal, g.overlap, g.normal_speed());
+  const Vec3 ft = tangential_force(tangential, g.normal, g.tangential_velocity(), dt, std::abs(fn.total), history);
+  const Vec3 mr = rolling_torque(rolling, g.normal, g.omega_rel, g.r_eff, fn.elastic);
+  ContactForce out;
+  out.normal_total = fn.total;
+  out.force = fn.total * g.normal + ft;
+  const Vec3 nxft = g.normal.cross(ft);
+  out.torque_i = -g.lever_i * nxft + mr;
+  out.torque_j = -g.lever_j * nxft - mr;
+  return out;
+}
+
+// Run-time dispatch for tests and single contacts (the engine visits once per step instead).
+inline ContactForce contact_force(const ContactLaw& law, const ContactGeometry& g, double dt, Vec3& history) {
+  return std::visit([&](const auto& n, const auto& t, const auto& r) { return contact_force(n, t, r, g, dt, history); },
+                    law.normal, law.tangential, law.rolling);
+}
+
+// Law table of one axis: per pair kind the parameters of ONE alternative, e.g.
+// LawTable<NormalLaw> = variant<vector<LinearSpringDashpot>>. The engine keeps one table per axis and
+// visits the three tables once per step: the contact loop then sees concrete law types.
+template <class V>
+struct LawTableOf;
+template <class... Ts>
+struct LawTableOf<std::variant<Ts...>> {
+  using type = std::variant<std::vector<Ts>...>;
+};
+template <class V>
+using LawTable = typename LawTableOf<V>::type;
+
+// Table from per-kind laws of one axis (`pick` selects the axis). Every kind must use the same
+// alternative (make_contact_law guarantees it); throws std::logic_error otherwise.
+template <class V, class Pick>
+LawTable<V> make_law_table(const std::vector<ContactLaw>& laws, Pick pick) {
+  if (laws.empty()) throw std::logic_error("make_law_table: no pair kinds");
+  return std::visit(
+      [&](const auto& first) -> LawTable<V> {
+        using Alt = std::decay_t<decltype(first)>;
+        std::vector<Alt> table;
+        table.reserve(laws.size());
+        for (const auto& law : laws) {
+          const auto* alt = std::get_if<Alt>(&pick(law));
+          if (!alt) throw std::logic_error("make_law_table: pair kinds mix law alternatives");
+          table.push_back(*alt);
+        }
+        return table;
+      },
+      pick(laws.front()));
+}
+
+}  // namespace sievebench::solver

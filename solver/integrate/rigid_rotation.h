@@ -1,0 +1,61 @@
+// Free rotation of a rigid body over one step by symmetric splitting of the kinetic energy
+// T = sum_k pi_k^2 / (2 I_k) (Dullweber, Leimkuhler & McLachlan, J. Chem. Phys. 107 (1997) 5840;
+// a symplectic, time-reversible Omelyan-type splitting). Each sub-flow of pi_k^2 / (2 I_k) is an exact
+// rotation about body axis k by theta = tau pi_k / I_k:
+//   q <- q (cos theta/2, sin theta/2 e_k),   pi <- R_k(theta)^T pi   (pi = body angular momentum),
+// so the world angular momentum L = Q pi is unchanged by every sub-step (exactly, in exact
+// arithmetic); sequence 1 (dt/2), 2 (dt/2), 3 (dt), 2 (dt/2), 1 (dt/2) with axes in ascending moment.
+// The energy error is O(dt^2) and bounded (no drift) for a torque-free body; q is renormalised.
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "solver/types.h"
+
+namespace sievebench::solver {
+
+// cos x and sin x. DEM steps turn a body by |w dt| ~ 1e-4 rad, where the library calls dominate the
+// cost of a clump step: for |x| < 0.05 the Taylor series to x^10 / x^11 (truncation < 0.05^12/12! =
+// 5e-25, far below one ulp) replaces them; beyond, std::cos / std::sin.
+inline void cos_sin(double x, double& c, double& s) {
+  if (std::abs(x) < 0.05) {
+    const double x2 = x * x;
+    c = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800)))));
+    s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800))))));
+    return;
+  }
+  c = std::cos(x);
+  s = std::sin(x);
+}
+
+// Rotates pi about body axis k by -theta and q by +theta about the same axis
+// (cos theta = 1 - 2 sin^2(theta/2), sin theta = 2 sin(theta/2) cos(theta/2)).
+inline void rotate_about_body_axis(int k, double tau, const Vec3& inertia, Vec3& pi, Eigen::Quaterniond& q) {
+  const double theta = tau * pi[k] / inertia[k];
+  double ch = 0.0, sh = 0.0;
+  cos_sin(0.5 * theta, ch, sh);
+  const double c = 1.0 - 2.0 * sh * sh, s = 2.0 * sh * ch;
+  const int a = (k + 1) % 3, b = (k + 2) % 3;
+  const double pa = pi[a], pb = pi[b];
+  pi[a] = c * pa + s * pb;
+  pi[b] = -s * pa + c * pb;
+  Eigen::Quaterniond r(ch, 0.0, 0.0, 0.0);
+  r.vec()[k] = sh;
+  q = q * r;
+}
+
+// Advances orientation q over dt for world angular momentum L (constant over the free flight).
+inline void free_rotation(Eigen::Quaterniond& q, const Vec3& L, const Vec3& inertia, double dt) {
+  Vec3 pi = q.conjugate() * L;
+  const double h = 0.5 * dt;
+  rotate_about_body_axis(0, h, inertia, pi, q);
+  rotate_about_body_axis(1, h, inertia, pi, q);
+  rotate_about_body_axis(2, dt, inertia, pi, q);
+  rotate_about_body_axis(1, h, inertia, pi, q);
+  rotate_about_body_axis(0, h, inertia, pi, q);
+  q.normalize();
+}
+
+}  // namespace sievebench::solver

@@ -1,0 +1,111 @@
+#include "solver/neighbor/neighbor_list.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sievebench::solver {
+
+void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& radius,
+                         const std::vector<int>& size_class, int n_classes, double skin,
+                         const std::vector<int>* body) {
+  ++builds_;
+  std::swap(old_, pairs_);
+  pairs_.clear();
+  const int n = static_cast<int>(x.size());
+  if (n == 0) return;
+  Vec3 lo = x[0], hi = x[0];
+  double r_max = 0.0;
+  for (int i = 0; i < n; ++i) {
+    lo = lo.cwiseMin(x[i]);
+    hi = hi.cwiseMax(x[i]);
+    r_max = std::max(r_max, radius[i]);
+  }
+  const double cell = 2.0 * r_max + skin;
+  // Cell counts per axis; capped so that a stray far particle cannot blow up memory (cells only grow).
+  const long long cap = 8LL * n + 64;
+  int dims[3];
+  for (int d = 0; d < 3; ++d) dims[d] = std::max(1, static_cast<int>(std::min(1.0e6, std::floor((hi[d] - lo[d]) / cell))));
+  while (static_cast<long long>(dims[0]) * dims[1] * dims[2] > cap) {
+    for (int d = 0; d < 3; ++d) dims[d] = std::max(1, dims[d] / 2);
+  }
+  double inv[3];
+  for (int d = 0; d < 3; ++d) inv[d] = dims[d] / std::max(hi[d] - lo[d], 1e-300);
+  const int n_cells = dims[0] * dims[1] * dims[2];
+  cell_of_.resize(n);
+  cell_start_.assign(n_cells + 1, 0);
+  auto coord = [&](int i, int d) { return std::min(dims[d] - 1, static_cast<int>((x[i][d] - lo[d]) * inv[d])); };
+  for (int i = 0; i < n; ++i) {
+    const int c = (coord(i, 2) * dims[1] + coord(i, 1)) * dims[0] + coord(i, 0);
+    cell_of_[i] = c;
+    ++cell_start_[c + 1];
+  }
+  for (int c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  order_.resize(n);
+  scratch_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (int i = 0; i < n; ++i) order_[scratch_[cell_of_[i]]++] = i;
+
+  size_t old_pos = 0;
+  for (int i = 0; i < n; ++i) {
+    const int c = cell_of_[i];
+    const int cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
+    scratch_.clear();
+    for (int z = std::max(0, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z) {
+      for (int y = std::max(0, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y) {
+        for (int xx = std::max(0, cx - 1); xx <= std::min(dims[0] - 1, cx + 1); ++xx) {
+          const int nc = (z * dims[1] + y) * dims[0] + xx;
+          for (int k = cell_start_[nc]; k < cell_start_[nc + 1]; ++k) {
+            const int j = order_[k];
+            if (j <= i) continue;
+            const double cut = radius[i] + radius[j] + skin;
+            if ((x[i] - x[j]).squaredNorm() < cut * cut) scratch_.push_back(j);
+          }
+        }
+      }
+    }
+    if (body && (*body)[i] >= 0) {
+      const int bi = (*body)[i];
+      scratch_.erase(std::remove_if(scratch_.begin(), scratch_.end(), [&](int j) { return (*body)[j] == bi; }),
+                     scratch_.end());
+    }
+    std::sort(scratch_.begin(), scratch_.end());
+    for (const int j : scratch_) {
+      PairEntry e;
+      e.i = i;
+      e.j = j;
+      e.kind = size_class[i] * n_classes + size_class[j];
+      while (old_pos < old_.size() && (old_[old_pos].i < i || (old_[old_pos].i == i && old_[old_pos].j < j))) ++old_pos;
+      if (old_pos < old_.size() && old_[old_pos].i == i && old_[old_pos].j == j) {
+        e.touching = old_[old_pos].touching;
+        e.history = old_[old_pos].history;
+      }
+      pairs_.push_back(e);
+    }
+  }
+}
+
+void NeighborList::remove(const std::vector<int>& old_to_new) {
+  size_t out = 0;
+  for (size_t k = 0; k < pairs_.size(); ++k) {
+    PairEntry e = pairs_[k];
+    const int ni = old_to_new[e.i], nj = old_to_new[e.j];
+    if (ni < 0 || nj < 0) continue;
+    e.i = ni;
+    e.j = nj;
+    pairs_[out++] = e;
+  }
+  pairs_.resize(out);
+}
+
+std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& x, const std::vector<double>& radius,
+                                                   double skin) {
+  std::vector<std::pair<int, int>> out;
+  const int n = static_cast<int>(x.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const double cut = radius[i] + radius[j] + skin;
+      if ((x[i] - x[j]).squaredNorm() < cut * cut) out.emplace_back(i, j);
+    }
+  return out;
+}
+
+}  // namespace sievebench::solver

@@ -1,0 +1,52 @@
+// Verlet pair list built by linked cells, for polydisperse spheres.
+//
+// Contract: pairs (i < j), not two members of one clump, with |x_i - x_j| < r_i + r_j + skin, sorted by (i, j). Cells have edge
+// >= 2 r_max + skin, so scanning the 27 cells around a particle's cell finds every such pair. The list
+// stays valid (contains every touching pair) while no particle has moved more than skin/2 since the
+// build: the owner rebuilds when that happens. Each entry carries its tangential-spring history; a
+// rebuild keeps the history of every pair present in both lists (keyed by the pair's indices, which
+// remain stable between rebuilds; remove() renumbers monotonically so the keys stay sorted).
+#pragma once
+
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "solver/types.h"
+
+namespace sievebench::solver {
+
+struct PairEntry {
+  int i = 0;
+  int j = 0;
+  int kind = 0;      // pair-kind index (class_i * n_classes + class_j)
+  int touching = 0;  // 1 while in contact (history meaningful)
+  Vec3 history = Vec3::Zero();  // tangential spring xi [m]
+};
+
+class NeighborList {
+ public:
+  // Rebuilds from positions, radii and classes (n_classes for the kind index). With `body` (body
+  // index per sphere, -1 = free sphere) pairs of two members of the same rigid body are left out.
+  void build(const std::vector<Vec3>& x, const std::vector<double>& radius, const std::vector<int>& size_class,
+             int n_classes, double skin, const std::vector<int>* body = nullptr);
+
+  // Drops pairs of removed particles and renumbers: old_to_new[k] = new index, or -1 if removed.
+  void remove(const std::vector<int>& old_to_new);
+
+  std::vector<PairEntry>& pairs() { return pairs_; }
+  const std::vector<PairEntry>& pairs() const { return pairs_; }
+  std::int64_t builds() const { return builds_; }
+
+ private:
+  std::vector<PairEntry> pairs_;
+  std::vector<PairEntry> old_;
+  std::vector<int> cell_of_, cell_start_, order_, scratch_;
+  std::int64_t builds_ = 0;
+};
+
+// Reference O(N^2) pair set with the same criterion, sorted (for tests).
+std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& x, const std::vector<double>& radius,
+                                                   double skin);
+
+}  // namespace sievebench::solver

@@ -1,0 +1,106 @@
+#include "solver/packing_csv.h"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string_view>
+#include <vector>
+
+namespace sievebench::solver {
+
+namespace {
+
+constexpr std::array<std::string_view, 6> kColumns{"id", "type", "d_m", "x_m", "y_m", "z_m"};
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> split(std::string_view line) {
+  std::vector<std::string_view> out;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = line.find(',', start);
+    out.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+[[noreturn]] void fail(const std::string& source, int line, std::string_view column, const std::string& what) {
+  std::ostringstream os;
+  os << source << ":" << line;
+  if (!column.empty()) os << ": column '" << column << "'";
+  os << ": " << what;
+  throw std::runtime_error(os.str());
+}
+
+long long parse_int(std::string_view s, const std::string& source, int line, std::string_view column) {
+  long long v = 0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || p != s.data() + s.size())
+    fail(source, line, column, "expected an integer, got '" + std::string(s) + "'");
+  return v;
+}
+
+double parse_double(std::string_view s, const std::string& source, int line, std::string_view column) {
+  double v = 0.0;
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || ec != std::errc() || p != s.data() + s.size())
+    fail(source, line, column, "expected a number, got '" + std::string(s) + "'");
+  if (!std::isfinite(v)) fail(source, line, column, "value is not finite");
+  return v;
+}
+
+}  // namespace
+
+ImportedPacking read_packing_csv(std::istream& in, const std::string& source_name) {
+  ImportedPacking packing;
+  packing.source = source_name;
+  std::string raw;
+  int line_no = 0;
+  bool header_seen = false;
+  std::set<long long> ids;
+  while (std::getline(in, raw)) {
+    ++line_no;
+    const std::string_view line = trim(raw);
+    if (line.empty()) continue;
+    const auto fields = split(line);
+    if (!header_seen) {
+      bool ok = fields.size() == kColumns.size();
+      for (size_t k = 0; ok && k < kColumns.size(); ++k) ok = fields[k] == kColumns[k];
+      if (!ok) fail(source_name, line_no, "", "header must be 'id,type,d_m,x_m,y_m,z_m', got '" + std::string(line) + "'");
+      header_seen = true;
+      continue;
+    }
+    if (fields.size() != kColumns.size()) {
+      std::ostringstream os;
+      os << "expected 6 columns, got " << fields.size();
+      fail(source_name, line_no, fields.size() > kColumns.size() ? "z_m" : kColumns[fields.size()], os.str());
+    }
+    const long long id = parse_int(fields[0], source_name, line_no, kColumns[0]);
+    const long long type = parse_int(fields[1], source_name, line_no, kColumns[1]);
+    PlacedParticle p;
+    p.diameter_m = parse_double(fields[2], source_name, line_no, kColumns[2]);
+    p.x_m = parse_double(fields[3], source_name, line_no, kColumns[3]);
+    p.y_m = parse_double(fields[4], source_name, line_no, kColumns[4]);
+    p.z_m = parse_double(fields[5], source_name, line_no, kColumns[5]);
+    if (id < 0 || id > 2147483647) fail(source_name, line_no, kColumns[0], "id out of range");
+    if (!ids.insert(id).second) fail(source_name, line_no, kColumns[0], "duplicate id " + std::to_string(id));
+    if (type < 1 || type > 1000000) fail(source_name, line_no, kColumns[1], "type must be a 1-based class index");
+    if (!(p.diameter_m > 0.0)) fail(source_name, line_no, kColumns[2], "diameter must be > 0");
+    p.id = static_cast<int>(id);
+    p.size_class = static_cast<int>(type - 1);
+    packing.particles.push_back(p);
+  }
+  if (!header_seen) fail(source_name, line_no, "", "missing header 'id,type,d_m,x_m,y_m,z_m'");
+  return packing;
+}
+
+}  // namespace sievebench::solver

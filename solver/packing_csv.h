@@ -1,0 +1,19 @@
+// Reader for packing CSV files `id,type,d_m,x_m,y_m,z_m` (deck frame, SI units).
+//
+// Contract: the first non-empty line is the header and must name exactly these six columns in this
+// order; every further non-empty line is one particle; `type` is the 1-based size-class index
+// (size_class = type - 1), `id` an integer. Any malformed row (wrong column count, unparsable or
+// non-finite number, type < 1, d_m <= 0, duplicate id) throws std::runtime_error whose message names
+// the source, the 1-based line number and the column. Nothing is returned on error.
+#pragma once
+
+#include <istream>
+#include <string>
+
+#include "solver/scene.h"
+
+namespace sievebench::solver {
+
+ImportedPacking read_packing_csv(std::istream& in, const std::string& source_name);
+
+}  // namespace sievebench::solver

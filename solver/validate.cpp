@@ -1,0 +1,318 @@
+// validate(): physical checks of a Scene, every problem with the JSON Pointer of its field.
+#include <cmath>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+#include "solver/deck/deck_motion.h"
+#include "solver/material.h"
+#include "solver/shape/shape_library.h"
+#include "solver/shape/shape_properties.h"
+#include "solver/simulation.h"
+#include "solver/time_step.h"
+
+namespace sievebench::solver {
+
+namespace {
+
+std::string join_messages(const std::vector<Problem>& problems) {
+  std::ostringstream os;
+  os << "invalid scene:";
+  for (const auto& p : problems) os << "\n  " << p.path << ": " << p.message;
+  return os.str();
+}
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+class Checker {
+ public:
+  explicit Checker(std::vector<Problem>& out) : out_(out) {}
+  void add(std::string path, std::string message) { out_.push_back({std::move(path), std::move(message)}); }
+  bool positive(const std::string& path, double v, const char* what = "must be > 0") {
+    if (std::isfinite(v) && v > 0.0) return true;
+    add(path, std::string(what) + ", got " + num(v));
+    return false;
+  }
+  bool non_negative(const std::string& path, double v) {
+    if (std::isfinite(v) && v >= 0.0) return true;
+    add(path, "must be >= 0, got " + num(v));
+    return false;
+  }
+  bool finite(const std::string& path, double v) {
+    if (std::isfinite(v)) return true;
+    add(path, "must be finite");
+    return false;
+  }
+
+ private:
+  std::vector<Problem>& out_;
+};
+
+std::string deg(double rad) { return num(rad * 180.0 / std::numbers::pi) + " deg"; }
+
+bool check_contact(Checker& c, const std::string& prefix, const ContactParams& p) {
+  bool ok = true;
+  if (!(std::isfinite(p.restitution) && p.restitution > 0.0 && p.restitution <= 1.0)) {
+    c.add(prefix + "/restitution", "must be in (0, 1], got " + num(p.restitution));
+    ok = false;
+  }
+  c.non_negative(prefix + "/friction", p.friction);
+  c.non_negative(prefix + "/rolling_friction", p.rolling_friction);
+  ok &= c.positive(prefix + "/tangential_stiffness_ratio", p.tangential_stiffness_ratio);
+  if (p.normal_stiffness_n_per_m.has_value() == p.collision_time_s.has_value()) {
+    c.add(prefix + "/normal_stiffness_n_per_m", "give exactly one of normal_stiffness_n_per_m or collision_time_s");
+    ok = false;
+  } else if (p.normal_stiffness_n_per_m) {
+    ok &= c.positive(prefix + "/normal_stiffness_n_per_m", *p.normal_stiffness_n_per_m);
+  } else {
+    ok &= c.positive(prefix + "/collision_time_s", *p.collision_time_s);
+  }
+  return ok;
+}
+
+bool check_classes(Checker& c, const Scene& s) {
+  const auto& pc = s.particles;
+  bool ok = true;
+  if (pc.classes.empty()) {
+    c.add("/particles/classes", "at least one size class is required");
+    return false;
+  }
+  ok &= c.positive("/particles/density_kg_m3", pc.density_kg_m3);
+  std::set<std::string> names;
+  bool any_fraction = false;
+  bool all_fraction = true;
+  double fraction_sum = 0.0;
+  for (size_t k = 0; k < pc.classes.size(); ++k) {
+    const auto& sc = pc.classes[k];
+    const std::string p = "/particles/classes/" + std::to_string(k);
+    if (sc.name.empty()) c.add(p + "/name", "must not be empty");
+    else if (!names.insert(sc.name).second) c.add(p + "/name", "duplicate class name '" + sc.name + "'");
+    ok &= c.positive(p + "/diameter_m", sc.diameter_m);
+    for (const auto& [field, message] : shape_problems(sc.shape)) {
+      c.add(p + "/shape" + field, message);
+      ok = false;
+    }
+    if (sc.count.has_value() == sc.mass_fraction.has_value()) {
+      c.add(p + "/count", "give exactly one of count or mass_fraction");
+      ok = false;
+      all_fraction = false;
+      continue;
+    }
+    if (sc.count) {
+      all_fraction = false;
+      if (*sc.count <= 0) {
+        c.add(p + "/count", "must be > 0, got " + std::to_string(*sc.count));
+        ok = false;
+      }
+    } else {
+      any_fraction = true;
+      const double f = *sc.mass_fraction;
+      if (!(std::isfinite(f) && f > 0.0 && f <= 1.0)) {
+        c.add(p + "/mass_fraction", "must be in (0, 1], got " + num(f));
+        ok = false;
+      } else {
+        fraction_sum += f;
+      }
+    }
+  }
+  if (any_fraction) {
+    if (!pc.total_mass_kg) {
+      c.add("/particles/total_mass_kg", "required when a class uses mass_fraction");
+      ok = false;
+    } else if (!c.positive("/particles/total_mass_kg", *pc.total_mass_kg)) {
+      ok = false;
+    }
+    if (all_fraction && std::abs(fraction_sum - 1.0) > 1e-6)
+      c.add("/particles/classes", "mass fractions must sum to 1, got " + num(fraction_sum));
+    if (!all_fraction && fraction_sum > 1.0 + 1e-9)
+      c.add("/particles/classes", "mass fractions sum to " + num(fraction_sum) + " > 1");
+  }
+  if (ok && any_fraction && std::holds_alternative<RandomPacking>(pc.packing)) {
+    for (size_t k = 0; k < pc.classes.size(); ++k) {
+      const auto& sc = pc.classes[k];
+      if (!sc.mass_fraction) continue;
+      const double m = particle_mass(sc, pc.density_kg_m3);
+      if (std::llround(*sc.mass_fraction * *pc.total_mass_kg / m) < 1)
+        c.add("/particles/classes/" + std::to_string(k) + "/mass_fraction",
+              "gives zero particles of mass " + num(m) + " kg");
+    }
+  }
+  return ok;
+}
+
+bool check_deck(Checker& c, const Deck& d) {
+  bool ok = true;
+  ok &= c.positive("/deck/length_m", d.length_m);
+  ok &= c.positive("/deck/width_m", d.width_m);
+  ok &= c.positive("/deck/side_wall_height_m", d.side_wall_height_m);
+  if (!(std::isfinite(d.inclination_rad) && std::abs(d.inclination_rad) < 0.5 * std::numbers::pi)) {
+    c.add("/deck/inclination_deg", "must be in (-90, 90) deg, got " + deg(d.inclination_rad));
+    ok = false;
+  }
+  if (const auto* p = std::get_if<PunchedPlate>(&d.surface)) {
+    ok &= c.positive("/deck/thickness_m", d.thickness_m);
+    ok &= c.positive("/deck/surface/aperture_m", p->aperture_m);
+    ok &= c.positive("/deck/surface/bar_width_m", p->bar_width_m);
+    if (p->hole == HoleShape::slotted && !(p->slot_length_m >= p->aperture_m && std::isfinite(p->slot_length_m))) {
+      c.add("/deck/surface/slot_length_m", "must be >= aperture_m (" + num(p->aperture_m) + "), got " + num(p->slot_length_m));
+      ok = false;
+    }
+  } else {
+    const auto& w = std::get<WovenWire>(d.surface);
+    ok &= c.positive("/deck/surface/aperture_m", w.aperture_m);
+    ok &= c.positive("/deck/surface/wire_diameter_m", w.wire_diameter_m);
+  }
+  return ok;
+}
+
+bool check_motion(Checker& c, const DeckMotion& motion) {
+  bool ok = c.positive("/motion/frequency_hz", frequency_hz(motion));
+  if (const auto* m = std::get_if<LinearMotion>(&motion)) {
+    ok &= c.non_negative("/motion/amplitude_m", m->amplitude_m);
+    ok &= c.finite("/motion/stroke_angle_deg", m->stroke_angle_rad);
+  } else if (const auto* cm = std::get_if<CircularMotion>(&motion)) {
+    ok &= c.non_negative("/motion/radius_m", cm->radius_m);
+  } else {
+    const auto& e = std::get<EllipticalMotion>(motion);
+    ok &= c.non_negative("/motion/major_amplitude_m", e.major_amplitude_m);
+    ok &= c.non_negative("/motion/minor_amplitude_m", e.minor_amplitude_m);
+    ok &= c.finite("/motion/angle_deg", e.angle_rad);
+  }
+  return ok;
+}
+
+void check_packing(Checker& c, const Scene& s) {
+  const auto& classes = s.particles.classes;
+  const auto& d = s.deck;
+  if (const auto* rp = std::get_if<RandomPacking>(&s.particles.packing)) {
+    // Largest extent: sphere diameter, clumps twice their bounding radius (any orientation fits).
+    double d_max = 0.0;
+    for (const auto& sc : classes)
+      d_max = std::max(d_max, std::holds_alternative<SphereShape>(sc.shape)
+                                  ? sc.diameter_m
+                                  : 2.0 * shape_properties(sc.shape, sc.diameter_m, s.particles.density_kg_m3).bounding_radius_m);
+    c.non_negative("/particles/packing/min_gap_m", rp->min_gap_m);
+    if (rp->max_attempts_per_particle <= 0)
+      c.add("/particles/packing/max_attempts_per_particle", "must be > 0");
+    if (!c.non_negative("/particles/packing/z_min_m", rp->z_min_m)) return;
+    const double z_max = rp->z_max_m.value_or(d.side_wall_height_m);
+    if (!(std::isfinite(z_max) && z_max - rp->z_min_m >= d_max))
+      c.add(rp->z_max_m ? "/particles/packing/z_max_m" : "/deck/side_wall_height_m",
+            "fill box height " + num(z_max - rp->z_min_m) + " m is below the largest diameter " + num(d_max) + " m");
+    const double gap = std::max(0.0, rp->min_gap_m);
+    if (d.length_m < d_max + 2.0 * gap) c.add("/deck/length_m", "smaller than the largest particle");
+    if (d.width_m < d_max + 2.0 * gap) c.add("/deck/width_m", "smaller than the largest particle");
+    return;
+  }
+  const auto& ip = std::get<ImportedPacking>(s.particles.packing);
+  if (ip.particles.empty()) {
+    c.add("/particles/packing/particles", "imported packing has no particles");
+    return;
+  }
+  std::vector<int> per_class(classes.size(), 0);
+  std::set<int> ids;
+  int reported = 0;
+  for (size_t k = 0; k < ip.particles.size() && reported < 20; ++k) {
+    const auto& p = ip.particles[k];
+    const std::string path = "/particles/packing/particles/" + std::to_string(k);
+    auto bad = [&](const std::string& field, const std::string& msg) {
+      c.add(path + "/" + field, "particle id " + std::to_string(p.id) + ": " + msg);
+      ++reported;
+    };
+    if (!ids.insert(p.id).second) bad("id", "duplicate id");
+    if (p.size_class < 0 || p.size_class >= static_cast<int>(classes.size())) {
+      bad("size_class", "class index " + std::to_string(p.size_class) + " out of range (type = index + 1)");
+      continue;
+    }
+    ++per_class[p.size_class];
+    const double dc = classes[p.size_class].diameter_m;
+    if (!(std::abs(p.diameter_m - dc) <= 1e-6 * dc))
+      bad("diameter_m", num(p.diameter_m) + " m differs from the class diameter " + num(dc) + " m");
+    if (std::holds_alternative<SphereShape>(classes[p.size_class].shape)) {
+      const double r = 0.5 * dc;
+      if (!(std::abs(p.x_m) <= 0.5 * d.length_m - r)) bad("x_m", "sphere does not fit between the side walls");
+      if (!(std::abs(p.y_m) <= 0.5 * d.width_m - r)) bad("y_m", "sphere does not fit between the side walls");
+      if (!(p.z_m >= r && std::isfinite(p.z_m))) bad("z_m", "sphere must lie above the deck top (z_m >= radius)");
+      continue;
+    }
+    // Clump: every member sphere of the oriented body inside the box, above the deck top.
+    const double qn = std::sqrt(p.qw * p.qw + p.qx * p.qx + p.qy * p.qy + p.qz * p.qz);
+    if (!(std::isfinite(qn) && qn > 0.0)) {
+      bad("qw", "orientation quaternion must be finite and non-zero");
+      continue;
+    }
+    const ShapeProperties sp = shape_properties(classes[p.size_class].shape, dc, s.particles.density_kg_m3);
+    const Eigen::Matrix3d rot = Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz).normalized().toRotationMatrix();
+    bool inside = true, above = true;
+    for (size_t m = 0; m < sp.offset_m.size(); ++m) {
+      const Vec3 x = Vec3(p.x_m, p.y_m, p.z_m) + rot * sp.offset_m[m];
+      const double r = sp.radius_m[m];
+      inside = inside && std::abs(x.x()) <= 0.5 * d.length_m - r && std::abs(x.y()) <= 0.5 * d.width_m - r;
+      above = above && x.z() >= r;
+    }
+    if (!inside) bad("x_m", "clump does not fit between the side walls");
+    if (!(above && std::isfinite(p.z_m))) bad("z_m", "clump must lie above the deck top (every member z >= radius)");
+  }
+  if (reported > 0) return;
+  for (size_t k = 0; k < classes.size(); ++k) {
+    if (classes[k].count && *classes[k].count != per_class[k])
+      c.add("/particles/classes/" + std::to_string(k) + "/count",
+            "is " + std::to_string(*classes[k].count) + " but the imported packing has " +
+                std::to_string(per_class[k]) + " particles of this class");
+  }
+}
+
+void check_run(Checker& c, const Scene& s, bool material_ok) {
+  const auto& r = s.run;
+  c.non_negative("/run/settle_time_s", r.settle_time_s);
+  c.positive("/run/simulated_time_s", r.simulated_time_s);
+  const bool interval_ok = c.positive("/run/output_interval_s", r.output_interval_s);
+  c.positive("/run/deletion_depth_m", r.deletion_depth_m);
+  if (r.neighbor_skin_m) c.positive("/run/neighbor_skin_m", *r.neighbor_skin_m);
+  bool step_ok = true;
+  if (const auto* f = std::get_if<FixedTimeStep>(&r.time_step)) {
+    step_ok = c.positive("/run/time_step", f->dt_s, "time step dt_s must be > 0");
+  } else {
+    const double fr = std::get<ContactTimeFraction>(r.time_step).fraction;
+    step_ok = c.positive("/run/time_step", fr, "contact-time fraction must be > 0");
+  }
+  if (!step_ok || !material_ok) return;
+  const double tc = derive_material(s).min_contact_time_s;
+  if (!(tc > 0.0 && std::isfinite(tc))) {
+    c.add("/material", "contact parameters give no finite contact time");
+    return;
+  }
+  const double dt = resolve_time_step(r, tc);
+  if (dt > tc && !r.allow_unsafe_time_step)
+    c.add("/run/time_step", "time step " + num(dt) + " s exceeds the smallest contact time " + num(tc) +
+                                " s (use <= t_c/20 for accuracy, or set allow_unsafe_time_step)");
+  if (interval_ok && r.output_interval_s < dt * (1.0 - 1e-9))
+    c.add("/run/output_interval_s", "output interval " + num(r.output_interval_s) + " s is shorter than one time step " + num(dt) + " s");
+}
+
+}  // namespace
+
+SceneError::SceneError(std::vector<Problem> problems)
+    : std::runtime_error(join_messages(problems)), problems_(std::move(problems)) {}
+
+std::vector<Problem> validate(const Scene& scene) {
+  std::vector<Problem> problems;
+  Checker c(problems);
+  const bool classes_ok = check_classes(c, scene);
+  bool material_ok = check_contact(c, "/material/particle_particle", scene.material.particle_particle);
+  material_ok &= check_contact(c, "/material/particle_wall", scene.material.particle_wall);
+  const bool deck_ok = check_deck(c, scene.deck);
+  check_motion(c, scene.motion);
+  if (classes_ok && deck_ok) check_packing(c, scene);
+  check_run(c, scene, material_ok && classes_ok);
+  if (!(std::isfinite(scene.gravity_m_s2) && scene.gravity_m_s2 >= 0.0))
+    c.add("/gravity_m_s2", "must be >= 0, got " + num(scene.gravity_m_s2));
+  return problems;
+}
+
+}  // namespace sievebench::solver

@@ -1,0 +1,177 @@
+// `sievebench fit-csv` end to end: a CSV generated from a known model is fitted by the binary, the
+// parameters come back, the generating model ranks first; malformed input and usage errors exit
+// with the documented codes (cli/command.h: 1 failure, 2 usage).
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+class FitCsvTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "sievebench_cli_XXXXXX").string();
+    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
+    dir_ = tmpl;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string p = dir_ + "/" + name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  static std::string slurp(const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  // Arguments are test-made paths and flags without shell metacharacters.
+  Result run(const std::string& args) {
+    const std::string out = dir_ + "/out.txt", err = dir_ + "/err.txt";
+    const std::string cmd = std::string(SIEVEBENCH_EXE) + " " + args + " >" + out + " 2>" + err;
+    const int st = std::system(cmd.c_str());
+    Result r;
+    r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+  std::string dir_;
+};
+
+// Two classes (20 g and 30 g) with the same Weibull residual R = exp(-(t/tau)^n), tau = 2 s,
+// n = 0.6, sampled every 1/30 s for 10 s with i.i.d. noise of 0.2 % of W0 (seeded): the whole
+// undersize is then the same Weibull curve, so every one of the three fitted curves is Weibull.
+std::string weibull_csv() {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  std::ostringstream s;
+  s.precision(10);
+  s << "t_s,fines,near\n";
+  for (int i = 0; i <= 300; ++i) {
+    const double t = i / 30.0, r = std::exp(-std::pow(t / 2.0, 0.6));
+    const double e1 = i ? noise(rng) : 0.0, e2 = i ? noise(rng) : 0.0;
+    s << t << "," << 0.02 * std::max(0.0, r + e1) << "," << 0.03 * std::max(0.0, r + e2) << "\n";
+  }
+  return s.str();
+}
+
+TEST_F(FitCsvTest, RecoversTheGeneratingModelAndRanksItFirst) {
+  const std::string csv = write("batch.csv", weibull_csv());
+  const Result r = run("fit-csv " + csv + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("amounts"), "mass");
+  EXPECT_EQ(j.at("skipped_models"), nlohmann::json::array({"gaudin_trials"}));  // no geometry given
+  int weibull_fits = 0;
+  for (const auto& f : j.at("fits")) {
+    if (f.at("model") != "weibull") continue;
+    ++weibull_fits;
+    EXPECT_EQ(f.at("status"), "ok") << f.dump();
+    EXPECT_EQ(f.at("rank"), 1) << f.at("curve");
+    // 301 points at 0.2 % noise: Wald SEs are ~0.5 % of tau and ~0.003 in n (checked against the
+    // reported SEs below); bands of 3 % and 0.02 are > 5 SE and still exclude a wrong time base or
+    // normalisation, which would shift tau by far more.
+    EXPECT_NEAR(f.at("params").at("tau_s").get<double>(), 2.0, 0.06) << f.at("curve");
+    EXPECT_NEAR(f.at("params").at("n").get<double>(), 0.6, 0.02) << f.at("curve");
+    EXPECT_LT(f.at("std_errors").at("tau_s").get<double>(), 0.012);
+    EXPECT_LT(f.at("std_errors").at("n").get<double>(), 0.004);
+  }
+  EXPECT_EQ(weibull_fits, 3);  // fines, near, undersize
+  const auto& models = j.at("models");
+  ASSERT_FALSE(models.empty());
+  EXPECT_EQ(models[0].at("model"), "weibull");
+  EXPECT_EQ(models[0].at("comparisons"), 3);
+  EXPECT_DOUBLE_EQ(models[0].at("win_rate").get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(models[0].at("mean_rank").get<double>(), 1.0);
+}
+
+TEST_F(FitCsvTest, TableAndCsvFormatsAndAModelSubset) {
+  const std::string csv = write("batch.csv", weibull_csv());
+  const Result t = run("fit-csv " + csv + " --models first_order,weibull");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("fits:"), std::string::npos);
+  EXPECT_NE(t.out.find("models:"), std::string::npos);
+  EXPECT_NE(t.out.find("tau_s="), std::string::npos);
+  EXPECT_EQ(t.out.find("two_population"), std::string::npos);
+  const Result c = run("fit-csv " + csv + " --models first_order --format csv");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_EQ(c.out.rfind("curve,model,status,rank,", 0), 0u) << c.out.substr(0, 80);
+}
+
+TEST_F(FitCsvTest, MalformedCsvExitsOneNamingLineAndColumn) {
+  const std::string bad_number = write("bad1.csv", "t_s,fines\n0,1\n0.5,0.9\n1.0,abc\n");
+  Result r = run("fit-csv " + bad_number);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("bad1.csv:4:2: fines: 'abc' is not a finite number"), std::string::npos) << r.err;
+
+  const std::string short_row = write("bad2.csv", "# comment\nt_s,a,b\n0,1,1\n0.5,0.9\n");
+  r = run("fit-csv " + short_row);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("bad2.csv:4:0: expected 3 fields, got 2"), std::string::npos) << r.err;
+
+  const std::string no_time = write("bad3.csv", "time,a\n0,1\n");
+  r = run("fit-csv " + no_time);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("bad3.csv:1:1:"), std::string::npos) << r.err;
+
+  const std::string negative = write("bad4.csv", "t_s,a\n0,1\n1,-0.5\n");
+  r = run("fit-csv " + negative);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("bad4.csv:3:2: a: negative value"), std::string::npos) << r.err;
+
+  r = run("fit-csv " + dir_ + "/missing.csv");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("cannot open"), std::string::npos) << r.err;
+}
+
+TEST_F(FitCsvTest, UsageErrorsExitTwo) {
+  const std::string csv = write("ok.csv", weibull_csv());
+  EXPECT_EQ(run("fit-csv").exit_code, 2);                                           // DATA missing
+  EXPECT_EQ(run("fit-csv " + csv + " --models no_such_model").exit_code, 2);       // unknown model
+  EXPECT_EQ(run("fit-csv " + csv + " --format xml").exit_code, 2);
+  EXPECT_EQ(run("fit-csv " + csv + " --diameters-m 0.003").exit_code, 2);          // 1 value, 2 classes
+  const Result joint = run("fit-csv " + csv + " --models gaudin_trials");           // needs geometry
+  EXPECT_EQ(joint.exit_code, 2);
+  EXPECT_NE(joint.err.find("--aperture-m"), std::string::npos) << joint.err;
+  EXPECT_EQ(run("fit-csv " + csv + " --aperture-m -1").exit_code, 2);
+}
+
+TEST_F(FitCsvTest, JointModelWithGeometry) {
+  const std::string csv = write("batch.csv", weibull_csv());
+  const Result r = run("fit-csv " + csv +
+                       " --models gaudin_trials,weibull --aperture-m 0.005 --bar-width-m 0.001 --diameters-m 0.003,0.0045"
+                       " --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  int joint = 0;
+  for (const auto& f : j.at("fits")) {
+    if (f.at("model") != "gaudin_trials") continue;
+    ++joint;
+    EXPECT_EQ(f.at("curve"), "(joint)");
+    EXPECT_EQ(f.at("n_points"), 2 * 301);
+    EXPECT_TRUE(f.at("rank").is_null());  // other data than any single curve: not ranked
+  }
+  EXPECT_EQ(joint, 1);
+}
+
+}  // namespace

@@ -1,0 +1,9 @@
+# Service integration tests: the real `sievebench` binary in real processes on one database.
+sievebench_add_test(integration_service_test LABELS integration SOURCES service_test.cpp
+                    LIBS sievebench::jobs sievebench::db)
+target_compile_definitions(integration_service_test PRIVATE SIEVEBENCH_EXE="$<TARGET_FILE:sievebench>")
+add_dependencies(integration_service_test sievebench)
+sievebench_add_test(integration_submit_input_test LABELS integration SOURCES submit_input_test.cpp
+                    LIBS sievebench::jobs sievebench::db)
+target_compile_definitions(integration_submit_input_test PRIVATE SIEVEBENCH_EXE="$<TARGET_FILE:sievebench>")
+add_dependencies(integration_submit_input_test sievebench)

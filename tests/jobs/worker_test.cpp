@@ -1,0 +1,350 @@
+// Worker with a FakeClock and a test double behind the run interface: every path of the state
+// machine without sleeping and without the DEM solver.
+#include "jobs/worker.h"
+
+#include <gtest/gtest.h>
+
+#include <new>
+
+#include "db/job_queue.h"
+#include "db/result_store.h"
+#include "db/sweep_store.h"
+#include "jobs/canonical.h"
+#include "jobs/example_scene.h"
+#include "jobs/scene_json.h"
+#include "tests/db/temp_db.h"
+
+namespace sievebench::jobs {
+namespace {
+
+using db::testing::TempDb;
+
+constexpr double kLease_s = 30.0;
+
+solver::RunResult result_for(const solver::Scene& scene) {
+  solver::RunResult r;
+  for (const auto& c : scene.particles.classes) r.classes.push_back({c.name, c.diameter_m, 1e-4, 10, 1e-3});
+  for (int i = 0; i < 3; ++i) {
+    solver::ResidualSample s;
+    s.t_s = 0.1 * i;
+    for (std::size_t k = 0; k < r.classes.size(); ++k) {
+      s.mass_kg.push_back(1e-3 - 1e-4 * i);
+      s.count.push_back(10 - i);
+    }
+    r.samples.push_back(s);
+  }
+  r.diagnostics.steps = 300;
+  return r;
+}
+
+struct Fixture : ::testing::Test {
+  TempDb tmp;
+  db::Connection c = tmp.open_migrated();
+  FakeClock clock{1.0e9};
+  std::atomic<bool> stop{false};
+
+  db::SweepId add_sweep(int n_jobs, std::optional<double> time_limit_s = std::nullopt,
+                        const std::string& params = {}) {
+    db::SweepSpec s = db::testing::make_sweep("sweep", 3);
+    s.time_limit_s = time_limit_s;
+    const std::string scene = params.empty() ? canonical_dump(canonical_scene(example_scene_json())) : params;
+    std::vector<db::NewJob> jobs;
+    for (int i = 0; i < n_jobs; ++i) {
+      db::NewJob j;
+      j.case_key = "k" + std::to_string(i);
+      j.params_json = scene;
+      j.seed = i + 1;
+      jobs.push_back(j);
+    }
+    return db::insert_sweep(c, s, jobs, clock.now_s()).sweep_id;
+  }
+
+  WorkerOptions options(const std::string& id = "w1") {
+    WorkerOptions o;
+    o.identity = db::testing::worker(id);
+    o.lease_s = kLease_s;
+    o.retry_delay_s = 7.0;
+    return o;
+  }
+
+  db::ClaimedJob claim(const std::string& id = "w1") {
+    auto j = db::claim_next(c, db::testing::worker(id), kLease_s, clock.now_s());
+    if (!j) throw std::runtime_error("nothing to claim");
+    return *j;
+  }
+
+  db::JobDetail detail(db::JobId id) { return *db::job_detail(c, id); }
+};
+
+TEST_F(Fixture, SuccessfulRunIsStoredAndHeartbeatsRenewTheLease) {
+  add_sweep(1);
+  const db::ClaimedJob job = claim();
+  std::vector<double> leases;
+  auto run = [&](const solver::Scene& scene, const solver::RunHooks& hooks) {
+    for (int i = 0; i < 4; ++i) {
+      clock.advance(kLease_s / 2.0);  // past lease/3: every call heartbeats
+      solver::Progress p;
+      p.fraction = 0.25 * (i + 1);
+      EXPECT_TRUE(hooks.on_progress(p));
+      leases.push_back(*detail(job.id).job.leased_until);
+    }
+    return result_for(scene);
+  };
+  Worker w(c, clock, run, options());
+  const JobReport rep = w.process_job(job);
+  EXPECT_EQ(rep.outcome, JobOutcome::done) << rep.message;
+  // Without heartbeats the lease would have ended 2 lease lengths before the run did.
+  ASSERT_EQ(leases.size(), 4u);
+  for (std::size_t i = 0; i < leases.size(); ++i) {
+    EXPECT_DOUBLE_EQ(leases[i], 1.0e9 + kLease_s / 2.0 * static_cast<double>(i + 1) + kLease_s);
+  }
+  const db::JobDetail d = detail(job.id);
+  EXPECT_EQ(d.job.state, db::JobState::done);
+  ASSERT_TRUE(d.run.has_value());
+  EXPECT_EQ(d.run->stop_reason, "completed");
+  EXPECT_EQ(d.run->n_steps, 300);
+  ASSERT_EQ(d.attempts.size(), 1u);
+  EXPECT_EQ(d.attempts[0].outcome, db::AttemptOutcome::done);
+  EXPECT_EQ(db::load_residual_curves(c, d.run->id).size(), 3u);
+}
+
+TEST_F(Fixture, TimeLimitEndsTheRunAsTimeoutWithoutRetry) {
+  add_sweep(1, 100.0);
+  const db::ClaimedJob job = claim();
+  bool stopped = false;
+  auto run = [&](const solver::Scene& scene, const solver::RunHooks& hooks) {
+    solver::RunResult r = result_for(scene);
+    for (int i = 0; i < 50 && !stopped; ++i) {
+      clock.advance(5.0);
+      stopped = !hooks.on_progress({});
+    }
+    r.stop_reason = stopped ? solver::StopReason::stopped_by_hook : solver::StopReason::completed;
+    return r;
+  };
+  Worker w(c, clock, run, options());
+  const JobReport rep = w.process_job(job);
+  EXPECT_TRUE(stopped);
+  EXPECT_EQ(rep.outcome, JobOutcome::failed);
+  EXPECT_EQ(rep.failure_class, db::FailureClass::timeout);
+  const db::JobDetail d = detail(job.id);
+  EXPECT_EQ(d.job.state, db::JobState::failed);  // attempts remain, but a timeout is not retried
+  EXPECT_EQ(d.job.failure_class, "timeout");
+  EXPECT_NE(d.job.last_error->find("wall-time limit 100 s"), std::string::npos) << *d.job.last_error;
+  EXPECT_FALSE(d.run.has_value());
+}
+
+TEST_F(Fixture, WorkerDefaultTimeLimitAppliesWhenTheSweepHasNone) {
+  add_sweep(1);
+  const db::ClaimedJob job = claim();
+  auto run = [&](const solver::Scene& scene, const solver::RunHooks& hooks) {
+    solver::RunResult r = result_for(scene);
+    clock.advance(11.0);
+    r.stop_reason = hooks.on_progress({}) ? solver::StopReason::completed : solver::StopReason::stopped_by_hook;
+    return r;
+  };
+  WorkerOptions o = options();
+  o.default_time_limit_s = 10.0;
+  Worker w(c, clock, run, o);
+  EXPECT_EQ(w.process_job(job).failure_class, db::FailureClass::timeout);
+}
+
+TEST_F(Fixture, UnstableRunFailsWithCauseTimeAndParticle) {
+  add_sweep(1);
+  const db::ClaimedJob job = claim();
+  auto run = [&](const solver::Scene& scene, const solver::RunHooks&) {
+    solver::RunResult r = result_for(scene);
+    r.stop_reason = solver::StopReason::unstable;
+    r.instability = solver::Instability{0.125, 17, "overlap 0.31 of radius > 0.25"};
+    return r;
+  };
+  Worker w(c, clock, run, options());
+  const JobReport rep = w.process_job(job);
+  EXPECT_EQ(rep.failure_class, db::FailureClass::unstable);
+  const db::JobDetail d = detail(job.id);
+  EXPECT_EQ(d.job.state, db::JobState::failed);
+  EXPECT_EQ(*d.job.last_error, "overlap 0.31 of radius > 0.25 at t_s=0.125, particle 17");
+  EXPECT_EQ(*d.attempts[0].failure_class, "unstable");
+}
+
+TEST_F(Fixture, LostLeaseStopsTheRunAndWritesNothing) {
+  add_sweep(1);
+  const db::ClaimedJob job = claim("w1");
+  std::optional<db::ClaimedJob> taken;
+  bool hook_said_stop = false;
+  auto run = [&](const solver::Scene& scene, const solver::RunHooks& hooks) {
+    clock.advance(kLease_s + 1.0);  // w1 stalled past its lease; w2 reaps and re-claims
+    taken = db::claim_next(c, db::testing::worker("w2"), kLease_s, clock.now_s());
+    hook_said_stop = !hooks.on_progress({});
+    solver::RunResult r = result_for(scene);
+    r.stop_reason = solver::StopReason::stopped_by_hook;
+    return r;
+  };
+  Worker w(c, clock, run, options("w1"));
+  const JobReport rep = w.process_job(job);
+  EXPECT_TRUE(hook_said_stop);
+  EXPECT_EQ(rep.outcome, JobOutcome::lease_lost);
+  ASSERT_TRUE(taken.has_value());
+  EXPECT_EQ(taken->attempt, 2);
+  const db::JobDetail d = detail(job.id);
+  EXPECT_EQ(d.job.state, db::JobState::running);
+  EXPECT_EQ(*d.job.leased_by, "w2");
+  ASSERT_EQ(d.attempts.size(), 2u);
+  EXPECT_EQ(*d.attempts[0].failure_class, "lease_expired");
+  EXPECT_FALSE(d.run.has_value());
+}
+
+TEST_F(Fixture, StaleCompletionAfterReclaimIsRejected) {
+  add_sweep(1);
+  const db::ClaimedJob job = claim("w1");
+  auto run = [&](const solver::Scene& scene, const solver::RunHooks&) {
+    clock.advance(kLease_s + 1.0);  // a run that never calls its hook outlives its lease
+    db::claim_next(c, db::testing::worker("w2"), kLease_s, clock.now_s());
+    return result_for(scene);
+  };
+  Worker w(c, clock, run, options("w1"));
+  EXPECT_EQ(w.process_job(job).outcome, JobOutcome::lease_lost);
+  EXPECT_FALSE(detail(job.id).run.has_value());
+}
+
+TEST_F(Fixture, CancelledJobStopsAtTheNextHeartbeat) {
+  const db::SweepId sweep = add_sweep(1);
+  const db::ClaimedJob job = claim();
+  bool hook_said_stop = false;
+  auto run = [&](const solver::Scene& scene, const solver::RunHooks& hooks) {
+    db::cancel(c, {sweep, {}}, clock.now_s());
+    clock.advance(kLease_s / 2.0);
+    hook_said_stop = !hooks.on_progress({});
+    solver::RunResult r = result_for(scene);
+    r.stop_reason = solver::StopReason::stopped_by_hook;
+    return r;
+  };
+  Worker w(c, clock, run, options());
+  EXPECT_EQ(w.process_job(job).outcome, JobOutcome::lease_lost);
+  EXPECT_TRUE(hook_said_stop);
+  EXPECT_EQ(detail(job.id).job.state, db::JobState::cancelled);
+}
+
+TEST_F(Fixture, ExceptionBecomesErrorAndIsRetriedAfterTheDelay) {
+  add_sweep(1);
+  const db::ClaimedJob job = claim();
+  auto run = [](const solver::Scene&, const solver::RunHooks&) -> solver::RunResult {
+    throw std::runtime_error("boom");
+  };
+  Worker w(c, clock, run, options());
+  const JobReport rep = w.process_job(job);
+  EXPECT_EQ(rep.outcome, JobOutcome::requeued);
+  EXPECT_EQ(rep.failure_class, db::FailureClass::error);
+  const db::JobDetail d = detail(job.id);
+  EXPECT_EQ(d.job.state, db::JobState::queued);
+  EXPECT_DOUBLE_EQ(d.job.run_after, clock.now_s() + 7.0);
+  EXPECT_EQ(*d.attempts[0].message, "run failed: boom");
+  EXPECT_FALSE(db::claim_next(c, db::testing::worker("w2"), kLease_s, clock.now_s()).has_value());
+  clock.advance(7.0);
+  EXPECT_TRUE(db::claim_next(c, db::testing::worker("w2"), kLease_s, clock.now_s()).has_value());
+}
+
+TEST_F(Fixture, BadAllocBecomesOutOfMemory) {
+  add_sweep(1);
+  const db::ClaimedJob job = claim();
+  auto run = [](const solver::Scene&, const solver::RunHooks&) -> solver::RunResult { throw std::bad_alloc(); };
+  Worker w(c, clock, run, options());
+  EXPECT_EQ(w.process_job(job).failure_class, db::FailureClass::out_of_memory);
+  EXPECT_EQ(*detail(job.id).attempts[0].failure_class, "out_of_memory");
+}
+
+TEST_F(Fixture, InconsistentResultBecomesErrorNotACrash) {
+  add_sweep(1);
+  const db::ClaimedJob job = claim();
+  auto run = [](const solver::Scene&, const solver::RunHooks&) { return solver::RunResult{}; };  // no classes
+  Worker w(c, clock, run, options());
+  const JobReport rep = w.process_job(job);
+  EXPECT_EQ(rep.failure_class, db::FailureClass::error);
+  EXPECT_NE(rep.message.find("storing the result failed"), std::string::npos) << rep.message;
+}
+
+TEST_F(Fixture, InvalidSceneIsNotRetried) {
+  add_sweep(1, std::nullopt, R"({"name":"x"})");
+  const db::ClaimedJob job = claim();
+  bool ran = false;
+  auto run = [&](const solver::Scene& s, const solver::RunHooks&) {
+    ran = true;
+    return result_for(s);
+  };
+  Worker w(c, clock, run, options());
+  const JobReport rep = w.process_job(job);
+  EXPECT_FALSE(ran);
+  EXPECT_EQ(rep.failure_class, db::FailureClass::invalid_scene);
+  const db::JobDetail d = detail(job.id);
+  EXPECT_EQ(d.job.state, db::JobState::failed);
+  EXPECT_NE(d.job.last_error->find("/particles"), std::string::npos) << *d.job.last_error;
+}
+
+TEST_F(Fixture, SceneErrorFromTheSolverIsInvalidScene) {
+  add_sweep(1);
+  const db::ClaimedJob job = claim();
+  auto run = [](const solver::Scene&, const solver::RunHooks&) -> solver::RunResult {
+    throw solver::SceneError(std::vector<solver::Problem>{{"/run/time_step", "too large"}});
+  };
+  Worker w(c, clock, run, options());
+  const JobReport rep = w.process_job(job);
+  EXPECT_EQ(rep.failure_class, db::FailureClass::invalid_scene);
+  EXPECT_NE(rep.message.find("/run/time_step: too large"), std::string::npos) << rep.message;
+}
+
+TEST_F(Fixture, StopRequestReleasesTheJobWithItsBudget) {
+  add_sweep(1);
+  const db::ClaimedJob job = claim();
+  auto run = [&](const solver::Scene& scene, const solver::RunHooks& hooks) {
+    stop = true;
+    solver::RunResult r = result_for(scene);
+    r.stop_reason = hooks.on_progress({}) ? solver::StopReason::completed : solver::StopReason::stopped_by_hook;
+    return r;
+  };
+  Worker w(c, clock, run, options(), &stop);
+  EXPECT_EQ(w.process_job(job).outcome, JobOutcome::released);
+  const db::JobDetail d = detail(job.id);
+  EXPECT_EQ(d.job.state, db::JobState::queued);
+  EXPECT_EQ(d.job.max_attempts, 4);  // 3 + the released attempt given back
+  EXPECT_EQ(d.attempts[0].outcome, db::AttemptOutcome::released);
+}
+
+TEST_F(Fixture, LoopDrainsTheQueueAndRespectsMaxJobs) {
+  add_sweep(5);
+  int calls = 0;
+  auto run = [&](const solver::Scene& s, const solver::RunHooks&) {
+    ++calls;
+    return result_for(s);
+  };
+  WorkerOptions o = options();
+  o.max_jobs = 2;
+  Worker limited(c, clock, run, o);
+  EXPECT_EQ(limited.run_loop().done, 2);
+  Worker rest(c, clock, run, options("w2"));
+  const WorkerSummary sum = rest.run_loop();
+  EXPECT_EQ(sum.claimed, 3);
+  EXPECT_EQ(sum.done, 3);
+  EXPECT_EQ(calls, 5);
+  EXPECT_EQ(db::counts_by_state(c).done, 5);
+}
+
+TEST_F(Fixture, LoopWaitsForAForeignLeaseToExpireAndReclaimsTheJob) {
+  add_sweep(1);
+  claim("dead-worker");  // never heartbeats again
+  auto run = [](const solver::Scene& s, const solver::RunHooks&) { return result_for(s); };
+  int sleeps = 0;
+  Worker w(c, clock, run, options("w2"), nullptr, [&](double s) {
+    ++sleeps;
+    clock.advance(s + 1.0);
+  });
+  const WorkerSummary sum = w.run_loop();
+  EXPECT_EQ(sum.done, 1);
+  EXPECT_GE(sleeps, 1);
+  const auto d = detail(db::JobId{1});
+  ASSERT_EQ(d.attempts.size(), 2u);
+  EXPECT_EQ(d.attempts[0].worker_id, "dead-worker");
+  EXPECT_EQ(*d.attempts[0].failure_class, "lease_expired");
+  EXPECT_EQ(d.attempts[1].outcome, db::AttemptOutcome::done);
+}
+
+}  // namespace
+}  // namespace sievebench::jobs

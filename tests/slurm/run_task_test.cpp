@@ -1,0 +1,133 @@
+// run-task on a manifest with the fake solver (jobs/fake_run.h): every per-case outcome becomes its
+// file, a re-started task skips what is recorded, the time-limit warning ends the task cleanly.
+#include "jobs/slurm/run_task.h"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include "jobs/example_scene.h"
+#include "jobs/fake_run.h"
+#include "jobs/scene_json.h"
+#include "jobs/slurm/manifest.h"
+#include "jobs/slurm/result_file.h"
+
+namespace sievebench::jobs::slurm {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunTaskTest : ::testing::Test {
+  fs::path dir = fs::temp_directory_path() / ("sb_run_task_" + std::to_string(::getpid()) + "_" +
+                                              ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  std::atomic<bool> warning{false};
+
+  void SetUp() override {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+
+  static nlohmann::json scene(const std::string& name) {
+    nlohmann::json s = example_scene_json();
+    s["name"] = name;
+    s["run"]["simulated_time_s"] = 0.2;
+    return canonical_scene(s);
+  }
+  fs::path write(const std::vector<std::pair<std::string, double>>& cases) {
+    TaskManifest m;
+    m.batch_id = "b";
+    m.task_index = 0;
+    m.result_dir = (dir / "results").string();
+    int i = 0;
+    for (const auto& [name, limit] : cases) {
+      ++i;
+      m.cases.push_back({i, 1, "k" + std::to_string(i), limit, scene(name)});
+    }
+    write_manifest(dir / "task_0.json", m);
+    return dir / "task_0.json";
+  }
+  RunTaskOptions options() {
+    RunTaskOptions o;
+    o.run = fake_run;
+    o.solver_name = "fake";
+    o.git_hash = "feedbeef";
+    o.time_warning = &warning;
+    return o;
+  }
+  ResultRead read(int i) { return read_case_result(dir / "results", "k" + std::to_string(i), 1); }
+};
+
+TEST_F(RunTaskTest, EveryCaseGetsItsFile) {
+  nlohmann::json bad = scene("bad");
+  bad["particles"]["classes"][0]["diameter_m"] = -1.0;
+  const fs::path m = write({{"ok", 60.0}, {"x fake:unstable", 60.0}, {"x fake:throw", 60.0}, {"x fake:sleep=5", 0.05},
+                            {"bad", 60.0}});
+  // The scene of case 5 is broken after the manifest was written (run-task validates it).
+  TaskManifest doc = read_manifest(m);
+  doc.cases[4].scene = bad;
+  write_manifest(m, doc);
+
+  const RunTaskSummary sum = run_task(m, options());
+  EXPECT_EQ(sum.cases, 5);
+  EXPECT_EQ(sum.done, 1);
+  EXPECT_EQ(sum.failed, 4);
+  EXPECT_EQ(sum.exit_code(), 0);
+  const ResultRead ok = read(1);
+  ASSERT_EQ(ok.status, ResultStatus::ok) << ok.message;
+  EXPECT_EQ(ok.result->solver, "fake");
+  EXPECT_EQ(ok.result->solver_git_hash, "feedbeef");
+  EXPECT_EQ(ok.result->job_id, 1);
+  EXPECT_FALSE(ok.result->run.samples.empty());
+  const std::vector<std::pair<int, FailureClass>> expected{
+      {2, FailureClass::unstable}, {3, FailureClass::error}, {4, FailureClass::timeout}, {5, FailureClass::invalid_scene}};
+  for (const auto& [i, cls] : expected) {
+    const ResultRead r = read(i);
+    ASSERT_EQ(r.status, ResultStatus::recorded_failure) << i << ": " << r.message;
+    EXPECT_EQ(r.failure->failure_class, cls) << i << ": " << r.message;
+  }
+  EXPECT_NE(read(3).failure->message.find("fake solver error"), std::string::npos);
+  EXPECT_NE(read(4).failure->message.find("wall-time limit 0.05 s exceeded"), std::string::npos);
+  EXPECT_NE(read(5).failure->message.find("/particles/classes/0/diameter_m"), std::string::npos) << read(5).failure->message;
+
+  // Started again (e.g. the task was requeued): nothing is run twice.
+  const RunTaskSummary again = run_task(m, options());
+  EXPECT_EQ(again.skipped, 5);
+  EXPECT_EQ(again.done + again.failed, 0);
+}
+
+TEST_F(RunTaskTest, TimeWarningRecordsACleanTimeoutAndStops) {
+  const fs::path m = write({{"a fake:sleep=0.2", 60.0}, {"b", 60.0}});
+  warning = true;
+  const RunTaskSummary sum = run_task(m, options());
+  EXPECT_TRUE(sum.timed_out);
+  EXPECT_EQ(sum.exit_code(), kCleanTimeoutExitCode);
+  const ResultRead first = read(1);
+  // The warning was already set before the first case: it never starts, and neither does the second.
+  EXPECT_EQ(first.status, ResultStatus::not_done);
+  EXPECT_EQ(read(2).status, ResultStatus::not_done);
+}
+
+TEST_F(RunTaskTest, TimeWarningDuringACaseRecordsItsTimeout) {
+  const fs::path m = write({{"a fake:sleep=3", 60.0}, {"b", 60.0}});
+  RunTaskOptions o = options();
+  o.run = [this](const solver::Scene& s, const solver::RunHooks& h) {
+    solver::RunHooks wrapped = h;
+    int calls = 0;
+    wrapped.on_progress = [&](const solver::Progress& p) {
+      if (++calls == 3) warning = true;  // the USR1 handler, in the middle of the run
+      return h.on_progress(p);
+    };
+    return fake_run(s, wrapped);
+  };
+  const RunTaskSummary sum = run_task(m, o);
+  EXPECT_TRUE(sum.timed_out);
+  const ResultRead first = read(1);
+  ASSERT_EQ(first.status, ResultStatus::recorded_failure) << first.message;
+  EXPECT_EQ(first.failure->failure_class, FailureClass::timeout);
+  EXPECT_NE(first.failure->message.find("time-limit warning"), std::string::npos);
+  EXPECT_EQ(read(2).status, ResultStatus::not_done);
+}
+
+}  // namespace
+}  // namespace sievebench::jobs::slurm

@@ -1,0 +1,58 @@
+// Packing CSV reader: values, and errors naming line and column.
+#include "solver/packing_csv.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace sievebench::solver {
+namespace {
+
+ImportedPacking parse(const std::string& text) {
+  std::istringstream in(text);
+  return read_packing_csv(in, "bed.csv");
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    parse(text);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SolverPackingCsv, ReadsRows) {
+  const auto p = parse("id,type,d_m,x_m,y_m,z_m\n1,3,7.0e-03,-2.0e-02,4.2e-3,2.9e-02\n\n2,1,3e-3,0,0,0.01\r\n");
+  ASSERT_EQ(p.particles.size(), 2u);
+  EXPECT_EQ(p.source, "bed.csv");
+  EXPECT_EQ(p.particles[0].id, 1);
+  EXPECT_EQ(p.particles[0].size_class, 2);
+  EXPECT_DOUBLE_EQ(p.particles[0].diameter_m, 7.0e-3);
+  EXPECT_DOUBLE_EQ(p.particles[0].x_m, -2.0e-2);
+  EXPECT_DOUBLE_EQ(p.particles[0].z_m, 2.9e-2);
+  EXPECT_EQ(p.particles[1].size_class, 0);
+  EXPECT_DOUBLE_EQ(p.particles[1].z_m, 0.01);
+}
+
+TEST(SolverPackingCsv, ErrorsNameLineAndColumn) {
+  const std::string h = "id,type,d_m,x_m,y_m,z_m\n";
+  EXPECT_EQ(error_of(h + "1,1,3e-3,0,0,0.01\n2,1,3e-3,abc,0,0.01\n"),
+            "bed.csv:3: column 'x_m': expected a number, got 'abc'");
+  EXPECT_EQ(error_of(h + "1,1,3e-3,0,0\n"), "bed.csv:2: column 'z_m': expected 6 columns, got 5");
+  EXPECT_EQ(error_of(h + "1,0,3e-3,0,0,0\n"), "bed.csv:2: column 'type': type must be a 1-based class index");
+  EXPECT_EQ(error_of(h + "1,1,-3e-3,0,0,0\n"), "bed.csv:2: column 'd_m': diameter must be > 0");
+  EXPECT_EQ(error_of(h + "1,1,3e-3,0,0,0\n1,1,3e-3,0,0,0\n"), "bed.csv:3: column 'id': duplicate id 1");
+  EXPECT_EQ(error_of(h + "1.5,1,3e-3,0,0,0\n"), "bed.csv:2: column 'id': expected an integer, got '1.5'");
+  EXPECT_EQ(error_of(h + "1,1,3e-3,0,0,nan\n"), "bed.csv:2: column 'z_m': value is not finite");
+  EXPECT_EQ(error_of(h + "1,1,3e-3,0,0,0,7\n"), "bed.csv:2: column 'z_m': expected 6 columns, got 7");
+}
+
+TEST(SolverPackingCsv, HeaderRequired) {
+  EXPECT_NE(error_of("1,1,3e-3,0,0,0\n").find("bed.csv:1: header must be"), std::string::npos);
+  EXPECT_NE(error_of("id,type,d,x,y,z\n").find("header must be"), std::string::npos);
+  EXPECT_NE(error_of("").find("missing header"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sievebench::solver

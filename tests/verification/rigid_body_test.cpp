@@ -1,0 +1,125 @@
+// Torque-free rigid clumps (screening-models.md §4.5, §6.1.8): energy and angular momentum of an
+// asymmetric body over many rotation periods, the symmetric top's precession rate, and the
+// intermediate-axis instability. Gravity off, the body far from every wall.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tests/verification/clump_rig.h"
+
+namespace sievebench::solver {
+namespace {
+
+// Asymmetric user clump: four disjoint members (exact mass properties), I1 < I2 < I3.
+UserClumpShape asymmetric() {
+  return {{{2.0, 0.0, 0.0, 1.0}, {-2.0, 0.0, 0.0, 1.0}, {0.0, 1.0, 0.0, 0.8}, {0.0, -1.0, 0.0, 0.8}}};
+}
+
+// Symmetric top: a dumbbell-like rod of three members on x (I1 < I2 = I3).
+UserClumpShape top() { return {{{-1.0, 0.0, 0.0, 0.5}, {0.0, 0.0, 0.0, 0.5}, {1.0, 0.0, 0.0, 0.5}}}; }
+
+struct Spin {
+  Engine engine;
+  double period_s;
+};
+
+// Engine with one clump (sieve diameter 6 mm) at the box centre, body-frame angular velocity w_b
+// (scaled so that |w| = 50 rad/s), dt such that |w| dt = 0.002 rad.
+Engine spinning(const ShapeSpec& shape, const Vec3& w_body, double* period_s) {
+  Scene s = testing::blank_deck_scene(0.5, 0.5, 0.0);
+  testing::use_shape(s, shape, 6.0e-3);
+  const double w = 50.0;
+  s.run.time_step = FixedTimeStep{0.002 / w};
+  s.run.output_interval_s = 1.0;
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Vec3(1, 1, 0).normalized()));
+  testing::use_packing(s, {testing::placed(1, 0, 6.0e-3, Vec3(0.0, 0.0, 0.1), q)});
+  s.deck.side_wall_height_m = 0.2;
+  Engine e(s, initial_particles(s));
+  e.bodies().set_omega(0, e.bodies().q[0] * (w * w_body.normalized()));
+  e.prepare();
+  *period_s = 2.0 * M_PI / w;
+  return e;
+}
+
+// Asymmetric body spinning about a generic axis: over 100 rotation periods (~31 400 steps) the
+// kinetic energy stays within 1e-5 relative of its start (the splitting's error is O((w dt)^2) =
+// O(4e-6) and bounded, no drift: the last-period mean equals the first-period mean within 2e-6),
+// and the world angular momentum is conserved exactly up to round-off (1e-12 relative; the
+// free-rotation sub-steps leave it unchanged by construction, and no torque acts).
+TEST(VerificationRigidBody, TorqueFreeConservesEnergyAndAngularMomentum) {
+  double period = 0.0;
+  Engine e = spinning(asymmetric(), Vec3(0.6, 0.5, 0.62), &period);
+  const auto& b = e.bodies();
+  ASSERT_LT(b.inertia[0][0], b.inertia[0][1]);
+  ASSERT_LT(b.inertia[0][1], b.inertia[0][2]);
+  const double ke0 = e.kinetic_energy();
+  const Vec3 l0 = b.L[0];
+  const int steps = static_cast<int>(100.0 * period / e.dt());
+  const int per = static_cast<int>(period / e.dt());
+  double worst = 0.0, first = 0.0, last = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    e.step();
+    const double rel = e.kinetic_energy() / ke0 - 1.0;
+    worst = std::max(worst, std::abs(rel));
+    if (k < per) first += rel / per;
+    if (k >= steps - per) last += rel / per;
+  }
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_NEAR(last, first, 2e-6);
+  EXPECT_NEAR((b.L[0] - l0).norm() / l0.norm(), 0.0, 1e-12);
+  // L from the state's own angular velocity and orientation (independent of the stored L).
+  const Vec3 l_from_w = b.q[0] * b.inertia[0].cwiseProduct(b.q[0].conjugate() * b.omega[0]);
+  EXPECT_NEAR((l_from_w - l0).norm() / l0.norm(), 0.0, 1e-12);
+  EXPECT_FALSE(e.instability());
+}
+
+// Symmetric top (I1 < I2 = I3), w_b = (w1, w_perp, 0): Euler's equations give a precession of the
+// transverse body component about axis 1 at Omega = (I2 - I1)/I2 * w1 (body frame). After a time T
+// the transverse component has turned by Omega T; tolerance 1e-3 rad after ~2 rad of turning
+// (O((w dt)^2) phase error per unit angle).
+TEST(VerificationRigidBody, SymmetricTopPrecessesAtEulerRate) {
+  double period = 0.0;
+  Engine e = spinning(top(), Vec3(0.8, 0.6, 0.0), &period);
+  const auto& b = e.bodies();
+  const double i1 = b.inertia[0][0], i2 = b.inertia[0][1];
+  ASSERT_NEAR(b.inertia[0][1], b.inertia[0][2], 1e-9 * i2);
+  const Vec3 w0 = testing::body_omega(e, 0);
+  const double omega_p = (i2 - i1) / i2 * w0.x();
+  const double t_end = 2.0 / std::abs(omega_p);
+  const int steps = static_cast<int>(t_end / e.dt());
+  for (int k = 0; k < steps; ++k) e.step();
+  const Vec3 w1 = testing::body_omega(e, 0);
+  const double turned = std::atan2(w0.y() * w1.z() - w0.z() * w1.y(), w0.y() * w1.y() + w0.z() * w1.z());
+  // Sense: in the body frame the transverse part turns by -Omega about axis 1 (w' = w x (I-1 ...)).
+  EXPECT_NEAR(std::abs(turned), std::abs(omega_p) * steps * e.dt(), 1e-3);
+  // w1 is conserved by Euler's equations for a symmetric top; the splitting keeps it to
+  // O((w dt)^2) = 4e-6 relative (bounded).
+  EXPECT_NEAR(w1.x(), w0.x(), 4e-6 * w0.norm());
+}
+
+// Spin about principal axis k with a 1e-3 perturbation on the other two, for 40 periods. About the
+// smallest and the largest axis the spin stays (body component along k >= 0.99 |w| throughout);
+// about the intermediate axis it is unstable: the component reverses sign (the tennis-racket flip).
+double min_axial_fraction(int axis) {
+  Vec3 w = Vec3::Constant(1e-3);
+  w[axis] = 1.0;
+  double period = 0.0;
+  Engine e = spinning(asymmetric(), w, &period);
+  double lowest = 1.0;
+  const int steps = static_cast<int>(40.0 * period / e.dt());
+  for (int k = 0; k < steps; ++k) {
+    e.step();
+    const Vec3 wb = testing::body_omega(e, 0);
+    lowest = std::min(lowest, wb[axis] / wb.norm());
+  }
+  return lowest;
+}
+
+TEST(VerificationRigidBody, IntermediateAxisIsUnstable) {
+  EXPECT_GT(min_axial_fraction(0), 0.99);
+  EXPECT_GT(min_axial_fraction(2), 0.99);
+  EXPECT_LT(min_axial_fraction(1), -0.9);
+}
+
+}  // namespace
+}  // namespace sievebench::solver
