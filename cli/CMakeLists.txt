@@ -10,6 +10,7 @@ add_executable(sievebench
   cmd_submit.cpp
   cmd_work.cpp
   cmd_worker.cpp
+  cmd_run_task.cpp
   cmd_status.cpp
   cmd_show.cpp
   cmd_query.cpp
@@ -30,5 +31,5 @@ add_executable(sievebench
   table.cpp
   work_runner.cpp)
 target_include_directories(sievebench PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(sievebench PRIVATE sievebench::jobs sievebench_bench_scenes CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(sievebench PRIVATE sievebench::jobs sievebench::slurm sievebench_bench_scenes CLI11::CLI11 nlohmann_json::nlohmann_json
                       sievebench_version sievebench_warnings)

@@ -1,4 +1,4 @@
-// `sievebench bench g1 [--json]`: the gauge-scene benchmark (BENCHMARKS.md). Runs the settle and the
+// `sievebench bench g1|g2 [--json]`: the gauge-scene benchmark (BENCHMARKS.md). Runs the settle and the
 // vibrated phase of a gauge scene and prints wall and CPU seconds for each, particle-steps/s, and
 // the remaining fraction per class at 0.25, 0.5, 1, 1.5, 2, 3 s next to the reference band.
 #include <iomanip>
@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/g1_scene.h"
+#include "bench/g2_scene.h"
 #include "bench/gauge.h"
 #include "cli/command.h"
 #include "cli/run_output.h"
@@ -40,6 +41,8 @@ nlohmann::json report_json(const std::string& scene_name, const bench::BenchRepo
           {"vibrate_cpu_s", r.vibrate_cpu_s},
           {"particle_steps", r.particle_steps},
           {"particle_steps_per_s", r.particle_steps_per_s},
+          {"sphere_steps", r.sphere_steps},
+          {"sphere_steps_per_s", r.sphere_steps_per_s},
           {"steps", r.steps},
           {"dt_s", r.result.diagnostics.dt_s},
           {"neighbor_rebuilds", r.neighbor_rebuilds},
@@ -83,12 +86,14 @@ Action setup_bench(CLI::App& app) {
     bool json = false;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("SCENE", o->scene, "gauge scene: g1 (spheres, BENCHMARKS.md)")
+  app.add_option("SCENE", o->scene,
+                 "gauge scene: g1 (spheres) or g2 (G1 with dumbbell fines, tetrahedral near-size)")
       ->required()
-      ->check(CLI::IsMember({"g1"}));
+      ->check(CLI::IsMember({"g1", "g2"}));
   app.add_flag("--json", o->json, "print one JSON object (for scripts comparing runs)");
   return [o]() {
-    const bench::BenchReport report = bench::run_gauge(bench::g1_scene());
+    const bench::BenchReport report =
+        bench::run_gauge(o->scene == "g1" ? bench::g1_scene() : bench::g2_scene());
     if (o->json) {
       std::cout << report_json(o->scene, report).dump(2) << "\n";
     } else {

@@ -1,5 +1,6 @@
 // `sievebench demo`: the embedded default job. The built-in demo sweep (jobs::demo_sweep_json())
-// end to end into ./sievebench.db: init, submit, work with one worker per core, status summary.
+// end to end into ./sievebench.db: init, submit, work with one worker per core, status summary,
+// fits of every run and the model ranking.
 // Idempotent: a second run reuses the database; the resubmit adds nothing and work ends at once.
 #include <filesystem>
 #include <iostream>
@@ -8,12 +9,15 @@
 #include <thread>
 
 #include "cli/command.h"
+#include "cli/ranking_output.h"
 #include "cli/status_output.h"
 #include "cli/submit_output.h"
 #include "cli/table.h"
 #include "cli/work_runner.h"
 #include "jobs/clock.h"
 #include "jobs/example_scene.h"
+#include "jobs/fit_stage.h"
+#include "jobs/ranking.h"
 #include "jobs/service.h"
 #include "jobs/submit.h"
 
@@ -37,8 +41,19 @@ Action setup_demo(CLI::App& app) {
     jobs::Service s = jobs::Service::open(o->db_path, jobs::DbAccess::read_only);
     std::cout << "\n";
     print_status(s, r.sweep_id, Format::table, std::cout);
-    // The fitting stage (fit every stored run for the sweep's fit_models, print the model ranking)
-    // runs here once it is integrated; it reads the runs stored above and is idempotent too.
+    // Fitting stage: the workers fit each run after storing it; this catches runs stored without
+    // fits (idempotent: nothing to do on a rerun), then prints the model ranking of the sweep.
+    const std::string sweep = r.sweep_name;
+    const auto fitted = jobs::fit_database(o->db_path, sweep, {});
+    std::cout << "\nfit: " << fitted.size() << " runs fitted now (the others by their worker)\n";
+    const jobs::Ranking ranking = jobs::rank_database(o->db_path, sweep, {});
+    if (ranking.n_comparisons > 0) {
+      std::cout << "\nmodel ranking over " << ranking.n_runs << " runs, " << ranking.n_comparisons
+                << " comparisons (run x curve; AICc rank within each, failures rank worst):\n";
+      std::vector<std::pair<std::string, Table>> sections{{"models", model_summary_table(ranking.models)}};
+      if (!ranking.by_parameter.empty()) sections.emplace_back("by_parameter", breakdown_table(ranking));
+      print_sections(sections, Format::table, std::cout);
+    }
     return rc;
   };
 }

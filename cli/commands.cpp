@@ -8,6 +8,7 @@ Action setup_init(CLI::App&);
 Action setup_submit(CLI::App&);
 Action setup_work(CLI::App&);
 Action setup_worker(CLI::App&);
+Action setup_run_task(CLI::App&);
 Action setup_status(CLI::App&);
 Action setup_show(CLI::App&);
 Action setup_query(CLI::App&);
@@ -29,8 +30,9 @@ const std::vector<Command>& commands() {
       {"demo", "run the built-in demo sweep end to end into ./sievebench.db", &setup_demo},
       {"init", "create or migrate the database", &setup_init},
       {"submit", "validate a sweep file and queue its jobs", &setup_submit},
-      {"work", "run the queued jobs with N worker processes until the queue is drained", &setup_work},
+      {"work", "run the queued jobs (N local worker processes, or Slurm) until the queue is drained", &setup_work},
       {"worker", "internal: one worker process (started by `work`)", &setup_worker},
+      {"run-task", "internal: one Slurm array task (started by `work --backend slurm`)", &setup_run_task},
       {"status", "job counts per state, running and failed jobs", &setup_status},
       {"show", "one job: state, attempt history, run summary", &setup_show},
       {"query", "jobs with swept parameters and results; --sql for read-only SQL", &setup_query},
@@ -41,7 +43,7 @@ const std::vector<Command>& commands() {
       {"fit", "fit the screening models to stored runs that lack fits (--refit: all)", &setup_fit},
       {"rank", "rank the models over the fitted runs, overall and per swept parameter value", &setup_rank},
       {"fit-csv", "fit and rank the models on a measured batch-sieving curve (CSV, no DEM)", &setup_fit_csv},
-      {"bench", "gauge-scene benchmark (g1): timings and residual fractions", &setup_bench},
+      {"bench", "gauge-scene benchmark (g1, g2): timings and residual fractions", &setup_bench},
   };
   return table;
 }

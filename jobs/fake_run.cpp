@@ -53,7 +53,13 @@ solver::RunResult fake_run(const solver::Scene& scene, const solver::RunHooks& h
     const double m = p.density_kg_m3 * pi * c.diameter_m * c.diameter_m * c.diameter_m / 6.0;
     if (c.count) count0[k] = *c.count;
     if (c.mass_fraction && p.total_mass_kg) count0[k] = static_cast<int>(std::lround(*c.mass_fraction * *p.total_mass_kg / m));
-    r.classes.push_back({c.name, c.diameter_m, m, count0[k], m * count0[k]});
+    solver::ClassSummary cs;
+    cs.name = c.name;
+    cs.diameter_m = cs.sieve_diameter_m = cs.volume_equivalent_diameter_m = c.diameter_m;
+    cs.particle_mass_kg = m;
+    cs.initial_count = count0[k];
+    cs.initial_mass_kg = m * count0[k];
+    r.classes.push_back(cs);
   }
   const double a = aperture_of(scene.deck.surface);
   const double dt_out = scene.run.output_interval_s > 0 ? scene.run.output_interval_s : scene.run.simulated_time_s;

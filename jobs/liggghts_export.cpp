@@ -359,10 +359,11 @@ LiggghtsExport export_liggghts(const solver::Scene& scene, const LiggghtsExportO
       mur[i * nt + j] = p.mu_r;
     }
   const bool rolling = std::any_of(mur.begin(), mur.end(), [](double v) { return v > 0.0; });
+  // pair_style takes the settings after the models; fix wall/gran after the mesh/primitive spec.
   const std::string model = std::string("model hooke/stiffness tangential history") +
-                            (rolling ? " rolling_friction cdt" : "") +
-                            " absolute_damping on tangential_damping off limitForce " +
-                            (scene.material.clip_attractive_normal_force ? "on" : "off");
+                            (rolling ? " rolling_friction cdt" : "");
+  const std::string settings = std::string("absolute_damping on tangential_damping off limitForce ") +
+                               (scene.material.clip_attractive_normal_force ? "on" : "off");
 
   LiggghtsExport out;
   std::ostringstream in;
@@ -381,12 +382,13 @@ LiggghtsExport export_liggghts(const solver::Scene& scene, const LiggghtsExportO
      << pair_matrix("m_gn", "gamman_abs", gn, nt) << pair_matrix("m_gt", "gammat_abs", gt, nt)
      << pair_matrix("m_mu", "coefficientFriction", mu, nt);
   if (rolling) in << pair_matrix("m_mur", "coefficientRollingFriction", mur, nt);
-  in << "\npair_style gran " << model << "\npair_coeff * *\n\n"
+  in << "\npair_style gran " << model << ' ' << settings << "\npair_coeff * *\n\n"
      << "fix deck all mesh/surface file deck.stl type " << wall_type << "\n"
      << "fix sidewalls all mesh/surface file walls.stl type " << wall_type << "\n"
-     << "fix meshwalls all wall/gran " << model << " mesh n_meshes 2 meshes deck sidewalls\n"
+     << "fix meshwalls all wall/gran " << model << " mesh n_meshes 2 meshes deck sidewalls " << settings << "\n"
      << "# Blanking plate at the deck underside during settling.\n"
-     << "fix blank all wall/gran " << model << " primitive type " << wall_type << " zplane " << num(-depth) << "\n\n";
+     << "fix blank all wall/gran " << model << " primitive type " << wall_type << " zplane " << num(-depth) << ' '
+     << settings << "\n\n";
   const double g = scene.gravity_m_s2, alpha = scene.deck.inclination_rad;
   in << "fix grav all gravity " << num(g) << " vector " << num(std::sin(alpha)) << " 0 " << num(-std::cos(alpha))
      << "\nfix integr all nve/sphere\n\n"
@@ -394,7 +396,9 @@ LiggghtsExport export_liggghts(const solver::Scene& scene, const LiggghtsExportO
      << "region onscreen block INF INF INF INF " << num(z_pass) << " INF units box\n";
   std::string title = "t_s", line = "${t_s}";
   for (int k = 0; k < nc; ++k) {
-    const std::string c = "c" + std::to_string(k + 1), name = sanitize(scene.particles.classes[k].name);
+    std::string c = "c";
+    c += std::to_string(k + 1);
+    const std::string name = sanitize(scene.particles.classes[k].name);
     in << "group " << c << " type " << k + 1 << "\n"
        << "variable m_" << c << " equal mass(" << c << ",onscreen)\n"
        << "variable n_" << c << " equal count(" << c << ",onscreen)\n";
@@ -411,8 +415,9 @@ LiggghtsExport export_liggghts(const solver::Scene& scene, const LiggghtsExportO
   for (const char* mesh : {"deck", "sidewalls"})
     in << "fix move_" << mesh << " all move/mesh mesh " << mesh << " wiggle amplitude " << num(ax) << " 0 " << num(az)
        << " period " << num(1.0 / lin.frequency_hz) << "\n";
-  in << "fix out all print " << n_out << " \"" << line << "\" file residual_liggghts.csv screen no title \"" << title
-     << "\"\n"
+  in << "print \"" << title << "\" file residual_liggghts.csv\n"
+     << "print \"" << line << "\" append residual_liggghts.csv\n"
+     << "fix out all print " << n_out << " \"" << line << "\" append residual_liggghts.csv screen no\n"
      << "run " << n_vibrate << "\n";
 
   out.files.push_back({"in.sievebench", in.str()});

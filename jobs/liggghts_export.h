@@ -15,7 +15,9 @@
 //   particles.data        read_data file: the exact pre-settle packing of solver::initial_particles
 //                         (imported packings as given, random packings realised with the run seed),
 //                         so both codes start from the same state.
-//   residual_liggghts.csv written by LIGGGHTS: t_s, then <class>_mass_kg and <class>_count per class.
+//   residual_liggghts.csv written by LIGGGHTS: header t_s, then <class>_mass_kg and <class>_count per
+//                         class; one row at t = 0 and every output interval; lines starting with '#'
+//                         are comments (fix print writes one).
 // Atom types: class k -> type k + 1, all walls -> type n_classes + 1.
 // Passed = centre below z_pass = -(deck depth) + lowest underside offset (as solver/engine.cpp);
 // the counted region is z >= z_pass; the box floor at deletion_depth_m below the underside is a fixed
@@ -27,9 +29,12 @@
 // woven wire as stacked polygonal prisms (flats at top, bottom and sides, so wire tops at z = 0 and
 // the clear aperture are exact); linear motion (exact: wiggle); inclination (tilted gravity in the
 // deck frame); fixed time step or contact-time fraction; rolling friction (LIGGGHTS CDT).
-// Not supported (ProblemsError naming the field): clump shapes (LIGGGHTS-PUBLIC has no multisphere),
-// circular and elliptical motion (fix move/mesh wiggle cannot start at a phase other than sin(0), and
-// superposed movers in 3.8 do not express X = r (cos wt - 1) without a drifting velocity integration).
+// Not supported (ProblemsError naming the field): clump shapes (would need fix multisphere templates;
+// not implemented), circular and elliptical motion (wiggle only gives A sin(wt); the cosine part would
+// need superposed `viblin` movers, whose 3.8 semantics were not verified).
+// Checked against LIGGGHTS 3.8.0 by hand (BENCHMARKS.md): the exported mesh moves as A sin(2 pi f n dt)
+// (dump mesh/stl), and the exported coefficients reproduce the reference single-contact values
+// (3 mm sphere on deck.stl at 1 m/s: e = 0.4942; pair head-on: 0.4809).
 #pragma once
 
 #include <array>

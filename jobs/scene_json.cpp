@@ -18,6 +18,8 @@
 #include "jobs/json_reader.h"
 #include "jobs/json_text.h"
 #include "solver/packing_csv.h"
+#include "solver/shape/shape_library.h"
+#include "solver/shape/shape_properties.h"
 #include "solver/simulation.h"
 
 namespace sievebench::jobs {
@@ -128,9 +130,85 @@ std::optional<V> parse_variant(Obj& o, Ctx& c, const std::vector<Alternative<V>>
 
 sv::SphereShape parse_sphere(Obj&, Ctx&) { return {}; }
 
+// Clump shapes (solver/scene.h): dimensionless parameters; the clump is scaled to the class
+// diameter_m (its sieve diameter). Ratios have the suffix _ratio, counts are integers, user members
+// are given in a relative length unit (suffix _rel). Range checks beyond types are solver::validate's.
+constexpr std::int64_t kMaxShapeCount = 100000;
+
+sv::RodShape parse_rod(Obj& o, Ctx&) {
+  sv::RodShape r;
+  r.aspect_ratio = o.number_or("aspect_ratio", r.aspect_ratio, kPositive);
+  r.sphere_count = static_cast<int>(o.integer("sphere_count", 1, kMaxShapeCount).value_or(r.sphere_count));
+  return r;
+}
+
+sv::DiscShape parse_disc(Obj& o, Ctx&) {
+  sv::DiscShape d;
+  d.aspect_ratio = o.number_or("aspect_ratio", d.aspect_ratio, kPositive);
+  d.spheres_across = static_cast<int>(o.integer("spheres_across", 1, kMaxShapeCount).value_or(d.spheres_across));
+  return d;
+}
+
+sv::CuboidShape parse_cuboid(Obj& o, Ctx&) {
+  sv::CuboidShape c;
+  c.nx = static_cast<int>(o.integer("spheres_x", 1, kMaxShapeCount).value_or(c.nx));
+  c.ny = static_cast<int>(o.integer("spheres_y", 1, kMaxShapeCount).value_or(c.ny));
+  c.nz = static_cast<int>(o.integer("spheres_z", 1, kMaxShapeCount).value_or(c.nz));
+  c.spacing_ratio = o.number_or("spacing_ratio", c.spacing_ratio, kPositive);
+  return c;
+}
+
+sv::TetrahedronShape parse_tetrahedron(Obj& o, Ctx&) {
+  sv::TetrahedronShape t;
+  t.spacing_ratio = o.number_or("spacing_ratio", t.spacing_ratio, kPositive);
+  return t;
+}
+
+sv::DumbbellShape parse_dumbbell(Obj& o, Ctx&) {
+  sv::DumbbellShape d;
+  d.spacing_ratio = o.number_or("spacing_ratio", d.spacing_ratio, kPositive);
+  return d;
+}
+
+// {"members": [{"offset_rel": [x, y, z], "radius_rel": r}, ...]}
+sv::UserClumpShape parse_user_clump(Obj& o, Ctx& c) {
+  sv::UserClumpShape u;
+  const json* members = o.require("members");
+  if (members == nullptr) return u;
+  const std::string pointer = o.at("members");
+  if (!members->is_array()) {
+    c.reader.add(pointer, std::string("expected an array of {offset_rel, radius_rel}, got ") + members->type_name());
+    return u;
+  }
+  for (std::size_t k = 0; k < members->size(); ++k) {
+    Obj m(c.reader, &(*members)[k], pointer + "/" + std::to_string(k));
+    if (!m.valid()) continue;
+    sv::ClumpMember member;
+    if (const json* off = m.require("offset_rel")) {
+      if (!off->is_array() || off->size() != 3) {
+        c.reader.add(m.at("offset_rel"), "expected [x, y, z]");
+      } else {
+        member.x = read_number(c.reader, (*off)[0], m.at("offset_rel") + "/0", kAnyFinite).value_or(0.0);
+        member.y = read_number(c.reader, (*off)[1], m.at("offset_rel") + "/1", kAnyFinite).value_or(0.0);
+        member.z = read_number(c.reader, (*off)[2], m.at("offset_rel") + "/2", kAnyFinite).value_or(0.0);
+      }
+    }
+    member.radius = m.number("radius_rel", kPositive, true).value_or(0.0);
+    m.finish();
+    u.members.push_back(member);
+  }
+  return u;
+}
+
 const std::vector<Alternative<sv::ShapeSpec>>& shape_table() {
   static const std::vector<Alternative<sv::ShapeSpec>> table{
       alternative<sv::ShapeSpec, sv::SphereShape>("sphere", &parse_sphere),
+      alternative<sv::ShapeSpec, sv::RodShape>("rod", &parse_rod),
+      alternative<sv::ShapeSpec, sv::DiscShape>("disc", &parse_disc),
+      alternative<sv::ShapeSpec, sv::CuboidShape>("cuboid", &parse_cuboid),
+      alternative<sv::ShapeSpec, sv::TetrahedronShape>("tetrahedron", &parse_tetrahedron),
+      alternative<sv::ShapeSpec, sv::DumbbellShape>("dumbbell", &parse_dumbbell),
+      alternative<sv::ShapeSpec, sv::UserClumpShape>("clump", &parse_user_clump),
   };
   return table;
 }
@@ -352,7 +430,13 @@ sv::Particles parse_particles(Obj& o, Ctx& c) {
         double total = 0.0;
         for (std::size_t i = 0; i < p.classes.size(); ++i) {
           const sv::SizeClass& k = p.classes[i];
-          const double n = std::round(*k.mass_fraction * *p.total_mass_kg / sphere_mass_kg(p.density_kg_m3, k.diameter_m));
+          // Clumps: their own particle mass (once their shape is buildable; else the sphere estimate,
+          // the shape's problem is reported by solver::validate).
+          const double m = std::holds_alternative<sv::SphereShape>(k.shape) || !sv::shape_problems(k.shape).empty() ||
+                                   !(k.diameter_m > 0.0) || !(p.density_kg_m3 > 0.0)
+                               ? sphere_mass_kg(p.density_kg_m3, k.diameter_m)
+                               : sv::particle_mass(k, p.density_kg_m3);
+          const double n = std::round(*k.mass_fraction * *p.total_mass_kg / m);
           if (n < 1.0) {
             c.reader.add(pointer + "/" + std::to_string(i) + "/mass_fraction",
                          "gives no particle (mass_fraction * total_mass_kg is below half a particle mass)");
@@ -649,7 +733,26 @@ json particles_to_json(const sv::Particles& p) {
     json c{{"name", k.name}, {"diameter_m", k.diameter_m}};
     if (k.count) c["count"] = *k.count;
     if (k.mass_fraction) c["mass_fraction"] = *k.mass_fraction;
-    json shape = std::visit(Overloaded{[](const sv::SphereShape&) { return json::object(); }}, k.shape);
+    json shape = std::visit(
+        Overloaded{
+            [](const sv::SphereShape&) { return json::object(); },
+            [](const sv::RodShape& r) { return json{{"aspect_ratio", r.aspect_ratio}, {"sphere_count", r.sphere_count}}; },
+            [](const sv::DiscShape& d) {
+              return json{{"aspect_ratio", d.aspect_ratio}, {"spheres_across", d.spheres_across}};
+            },
+            [](const sv::CuboidShape& cube) {
+              return json{{"spheres_x", cube.nx}, {"spheres_y", cube.ny}, {"spheres_z", cube.nz}, {"spacing_ratio", cube.spacing_ratio}};
+            },
+            [](const sv::TetrahedronShape& t) { return json{{"spacing_ratio", t.spacing_ratio}}; },
+            [](const sv::DumbbellShape& d) { return json{{"spacing_ratio", d.spacing_ratio}}; },
+            [](const sv::UserClumpShape& u) {
+              json members = json::array();
+              for (const sv::ClumpMember& m : u.members)
+                members.push_back({{"offset_rel", json::array({m.x, m.y, m.z})}, {"radius_rel", m.radius}});
+              return json{{"members", std::move(members)}};
+            },
+        },
+        k.shape);
     shape["type"] = keyword_of(shape_table(), k.shape);
     c["shape"] = std::move(shape);
     classes.push_back(std::move(c));

@@ -7,7 +7,12 @@
 //       "total_mass_kg": 0.1,                                             required iff classes use mass_fraction
 //       "classes": [ {"name": "fines", "diameter_m": 0.003,               REQUIRED, non-empty, names unique
 //                     "count": 953 | "mass_fraction": 0.33,               exactly one; all classes the same one
-//                     "shape": {"type": "sphere"} }, ...],                shape optional
+//                     "shape": {"type": "sphere"} }, ...],                shape optional; clumps (scaled so that
+//                   | {"type": "rod", "aspect_ratio": 3, "sphere_count": 3}     diameter_m = sieve diameter,
+//                   | {"type": "disc", "aspect_ratio": 4, "spheres_across": 4}  solver/scene.h):
+//                   | {"type": "cuboid", "spheres_x": 2, "spheres_y": 2, "spheres_z": 2, "spacing_ratio": 1}
+//                   | {"type": "tetrahedron", "spacing_ratio": 1} | {"type": "dumbbell", "spacing_ratio": 1}
+//                   | {"type": "clump", "members": [{"offset_rel": [x, y, z], "radius_rel": r}, ...]}
 //       "packing": {"type": "random", "z_min_m": 5e-4, "z_max_m": 0.04,  optional (default random);
 //                   "min_gap_m": 5e-5, "max_attempts_per_particle": 100000}   z_max_m optional (= wall height)
 //                | {"type": "csv", "path": "G1_packing.csv"}             relative to ParseOptions::base_dir

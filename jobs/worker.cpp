@@ -11,6 +11,7 @@
 #include "db/job_queue.h"
 #include "db/migrations.h"
 #include "jobs/convert.h"
+#include "jobs/fit_stage.h"
 #include "jobs/problem.h"
 #include "jobs/scene_json.h"
 
@@ -185,10 +186,12 @@ JobReport Worker::process_job(const db::ClaimedJob& job) {
   if (result.stop_reason == solver::StopReason::stopped_by_hook) {
     return finish_failed(job, db::FailureClass::error, "run stopped without a request from the worker", true);
   }
+  std::optional<db::RunId> run_id;
   try {
     RunProvenance prov{job.case_key, static_cast<std::uint64_t>(job.seed), o_.identity.worker_id, o_.solver_name};
     const db::RunRecord record = to_run_record(result, prov);
-    if (!db::complete(c_, job.id, job.attempt, o_.identity.worker_id, record, clock_.now_s())) {
+    run_id = db::complete(c_, job.id, job.attempt, o_.identity.worker_id, record, clock_.now_s());
+    if (!run_id) {
       return {job.id, job.attempt, JobOutcome::lease_lost, std::nullopt, "lease lost before the result was stored"};
     }
   } catch (const std::bad_alloc&) {
@@ -196,7 +199,22 @@ JobReport Worker::process_job(const db::ClaimedJob& job) {
   } catch (const std::exception& e) {
     return finish_failed(job, db::FailureClass::error, std::string("storing the result failed: ") + e.what(), true);
   }
-  return {job.id, job.attempt, JobOutcome::done, std::nullopt, {}};
+  JobReport rep{job.id, job.attempt, JobOutcome::done, std::nullopt, {}};
+  if (o_.fit_after_run) fit_stored_run(job, *run_id, rep);
+  return rep;
+}
+
+void Worker::fit_stored_run(const db::ClaimedJob& job, db::RunId run, JobReport& rep) {
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const RunFitReport fit = fit_run(c_, run, job.params_json, job.fit_models_json);
+    rep.n_fits = fit.n_written;
+  } catch (const std::exception& e) {
+    rep.fit_error = std::string("fitting stopped: ") + e.what();
+  } catch (...) {
+    rep.fit_error = "fitting stopped by a non-standard exception";
+  }
+  rep.fit_wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 WorkerSummary Worker::run_loop(const std::function<void(const JobReport&)>& on_job) {

@@ -47,6 +47,9 @@ struct WorkerOptions {
   std::optional<double> default_time_limit_s;  // used when the job's sweep has no time_limit_s
   std::int64_t progress_every_steps = 200;  // RunHooks::progress_every_steps
   std::string solver_name = "dem";          // provenance of the run function (jobs/convert.h)
+  // Fit the stored run right after db::complete (jobs/fit_stage.h: the sweep's fit_models, all when
+  // empty). A fit problem never fails the job: it is a fit row's status, or JobReport::fit_error.
+  bool fit_after_run = true;
 };
 
 enum class JobOutcome { done, failed, requeued, released, lease_lost, abandoned };
@@ -58,6 +61,11 @@ struct JobReport {
   JobOutcome outcome = JobOutcome::done;
   std::optional<db::FailureClass> failure_class;
   std::string message;  // failure text, or what went wrong with the database
+  // Fitting stage of a done job (fit_after_run): rows written, its wall time, and why it stopped
+  // early (e.g. a database error; the job stays done and `sievebench fit` completes it later).
+  int n_fits = 0;
+  double fit_wall_time_s = 0.0;
+  std::string fit_error;
 };
 
 struct WorkerSummary {
@@ -86,6 +94,7 @@ class Worker {
 
  private:
   bool stop_requested() const { return stop_ != nullptr && stop_->load(); }
+  void fit_stored_run(const db::ClaimedJob& job, db::RunId run, JobReport& rep);  // never throws
   JobReport finish_failed(const db::ClaimedJob& job, db::FailureClass cls, const std::string& message,
                           bool retryable);
 

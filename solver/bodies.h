@@ -19,6 +19,7 @@ namespace sievebench::solver {
 struct BodyState {
   std::vector<Vec3> x, v, L, omega, force, torque;
   std::vector<Eigen::Quaterniond> q;
+  std::vector<Eigen::Matrix3d> rot;         // rotation matrix of q (kept in step with q)
   std::vector<Vec3> inertia, inv_inertia;   // principal moments [kg m^2] and inverses
   std::vector<double> mass, inv_mass, bound_radius;
   std::vector<int> id, size_class, shape, first;
@@ -39,6 +40,7 @@ struct BodyState {
     force.push_back(Vec3::Zero());
     torque.push_back(Vec3::Zero());
     q.push_back(orientation.normalized());
+    rot.push_back(q.back().toRotationMatrix());
     inertia.push_back(inertia_b);
     inv_inertia.push_back(inertia_b.cwiseInverse());
     mass.push_back(m);
@@ -52,12 +54,13 @@ struct BodyState {
     on_deck.push_back(0);
   }
 
-  // omega_world = Q diag(1/I) Q^T L.
-  Vec3 world_omega(int k) const { return q[k] * inv_inertia[k].cwiseProduct(q[k].conjugate() * L[k]); }
+  // omega_world = Q diag(1/I) Q^T L (Q = rot[k]).
+  Vec3 world_omega(int k) const { return rot[k] * inv_inertia[k].cwiseProduct(rot[k].transpose() * L[k]); }
 
   // Sets L from a world angular velocity (tests, initial conditions): L = Q diag(I) Q^T omega.
   void set_omega(int k, const Vec3& w) {
-    L[k] = q[k] * inertia[k].cwiseProduct(q[k].conjugate() * w);
+    rot[k] = q[k].toRotationMatrix();
+    L[k] = rot[k] * inertia[k].cwiseProduct(rot[k].transpose() * w);
     omega[k] = world_omega(k);
   }
 
@@ -71,7 +74,7 @@ struct BodyState {
       for (const int k : old_to_new) n += k >= 0;
       a.resize(static_cast<size_t>(n));
     };
-    squeeze(x), squeeze(v), squeeze(L), squeeze(omega), squeeze(force), squeeze(torque), squeeze(q);
+    squeeze(x), squeeze(v), squeeze(L), squeeze(omega), squeeze(force), squeeze(torque), squeeze(q), squeeze(rot);
     squeeze(inertia), squeeze(inv_inertia), squeeze(mass), squeeze(inv_mass), squeeze(bound_radius);
     squeeze(id), squeeze(size_class), squeeze(shape), squeeze(first), squeeze(deck_onsets), squeeze(on_deck);
     int next = n_free;

@@ -133,6 +133,7 @@ void Engine::reset_deck_onsets() {
 void Engine::sync_members() {
   for (int k = 0; k < bodies_.size(); ++k) {
     bodies_.q[k].normalize();
+    bodies_.rot[k] = bodies_.q[k].toRotationMatrix();
     bodies_.omega[k] = bodies_.world_omega(k);
     place_members(bodies_, k, state_, true);
   }

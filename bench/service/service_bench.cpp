@@ -28,14 +28,24 @@ namespace sb = sievebench;
 
 namespace {
 
+sb::solver::ClassSummary sphere_class(const std::string& name, double d_m, double m_kg, int n, double m0_kg) {
+  sb::solver::ClassSummary c;
+  c.name = name;
+  c.diameter_m = c.sieve_diameter_m = c.volume_equivalent_diameter_m = d_m;
+  c.particle_mass_kg = m_kg;
+  c.initial_count = n;
+  c.initial_mass_kg = m0_kg;
+  return c;
+}
+
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 sb::solver::RunResult typical_result() {
   sb::solver::RunResult r;
-  r.classes = {{"fines", 0.003, 3.5e-5, 400, 0.014}, {"near", 0.0045, 1.2e-4, 200, 0.024},
-               {"over", 0.007, 4.5e-4, 100, 0.045}};
+  r.classes = {sphere_class("fines", 0.003, 3.5e-5, 400, 0.014), sphere_class("near", 0.0045, 1.2e-4, 200, 0.024),
+               sphere_class("over", 0.007, 4.5e-4, 100, 0.045)};
   int passed = 0;
   for (int i = 0; i <= 300; ++i) {
     sb::solver::ResidualSample s;

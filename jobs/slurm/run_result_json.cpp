@@ -39,6 +39,7 @@ constexpr std::array kDiagnosticDoubles{
     DoubleField{"wall_time_s", &solver::Diagnostics::wall_time_s},
     DoubleField{"cpu_time_s", &solver::Diagnostics::cpu_time_s},
     DoubleField{"particle_steps_per_s", &solver::Diagnostics::particle_steps_per_s},
+    DoubleField{"sphere_steps_per_s", &solver::Diagnostics::sphere_steps_per_s},
     DoubleField{"pass_plane_z_m", &solver::Diagnostics::pass_plane_z_m},
     DoubleField{"neighbor_skin_m", &solver::Diagnostics::neighbor_skin_m},
 };
@@ -46,6 +47,7 @@ constexpr std::array kDiagnosticInts{
     IntField{"steps", &solver::Diagnostics::steps},
     IntField{"settle_steps", &solver::Diagnostics::settle_steps},
     IntField{"particle_steps", &solver::Diagnostics::particle_steps},
+    IntField{"sphere_steps", &solver::Diagnostics::sphere_steps},
     IntField{"neighbor_rebuilds", &solver::Diagnostics::neighbor_rebuilds},
 };
 
@@ -88,6 +90,9 @@ json run_result_to_json(const solver::RunResult& result) {
   for (const auto& c : result.classes) {
     classes.push_back({{"name", c.name},
                        {"diameter_m", double_to_json(c.diameter_m)},
+                       {"sieve_diameter_m", double_to_json(c.sieve_diameter_m)},
+                       {"volume_equivalent_diameter_m", double_to_json(c.volume_equivalent_diameter_m)},
+                       {"member_spheres", c.member_spheres},
                        {"particle_mass_kg", double_to_json(c.particle_mass_kg)},
                        {"initial_count", c.initial_count},
                        {"initial_mass_kg", double_to_json(c.initial_mass_kg)}});
@@ -134,10 +139,18 @@ solver::RunResult run_result_from_json(const json& value) {
   const JsonReader classes = root.at("classes");
   for (std::size_t i = 0; i < classes.size(); ++i) {
     const JsonReader c = classes.at(i);
-    c.expect_object({"name", "diameter_m", "particle_mass_kg", "initial_count", "initial_mass_kg"});
-    out.classes.push_back({c.at("name").as_string(), c.at("diameter_m").as_double(),
-                           c.at("particle_mass_kg").as_double(), c.at("initial_count").as_int(),
-                           c.at("initial_mass_kg").as_double()});
+    c.expect_object({"name", "diameter_m", "sieve_diameter_m", "volume_equivalent_diameter_m", "member_spheres",
+                     "particle_mass_kg", "initial_count", "initial_mass_kg"});
+    solver::ClassSummary k;
+    k.name = c.at("name").as_string();
+    k.diameter_m = c.at("diameter_m").as_double();
+    k.sieve_diameter_m = c.at("sieve_diameter_m").as_double();
+    k.volume_equivalent_diameter_m = c.at("volume_equivalent_diameter_m").as_double();
+    k.member_spheres = c.at("member_spheres").as_int();
+    k.particle_mass_kg = c.at("particle_mass_kg").as_double();
+    k.initial_count = c.at("initial_count").as_int();
+    k.initial_mass_kg = c.at("initial_mass_kg").as_double();
+    out.classes.push_back(std::move(k));
   }
 
   const JsonReader samples = root.at("samples");

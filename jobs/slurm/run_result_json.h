@@ -2,7 +2,8 @@
 // Shared by the Slurm result files and any backend that ships results as files.
 //
 // Layout (all keys carry their SI unit):
-//   {"classes": [{"name", "diameter_m", "particle_mass_kg", "initial_count", "initial_mass_kg"}],
+//   {"classes": [{"name", "diameter_m", "sieve_diameter_m", "volume_equivalent_diameter_m",
+//                 "member_spheres", "particle_mass_kg", "initial_count", "initial_mass_kg"}],
 //    "samples": [{"t_s", "mass_kg": [per class], "count": [per class], "kinetic_energy_j"}],
 //    "passages": {"particle_id": [...], "size_class": [...], "t_s": [...]},   (columns, time order)
 //    "diagnostics": {"steps", "settle_steps", "dt_s", ... every Diagnostics field under its name},

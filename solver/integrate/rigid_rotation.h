@@ -17,10 +17,18 @@
 namespace sievebench::solver {
 
 // cos x and sin x. DEM steps turn a body by |w dt| ~ 1e-4 rad, where the library calls dominate the
-// cost of a clump step: for |x| < 0.05 the Taylor series to x^10 / x^11 (truncation < 0.05^12/12! =
-// 5e-25, far below one ulp) replaces them; beyond, std::cos / std::sin.
+// cost of a clump step: Taylor series replace them where the truncation is below half an ulp
+// (1.1e-16): |x| < 0.005 to x^4 / x^5 (error <= x^6/720 = 2e-17), |x| < 0.05 to x^10 / x^11 (error
+// < 0.05^12/12! = 5e-25); beyond, std::cos / std::sin.
 inline void cos_sin(double x, double& c, double& s) {
-  if (std::abs(x) < 0.05) {
+  const double ax = std::abs(x);
+  if (ax < 0.005) {
+    const double x2 = x * x;
+    c = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24));
+    s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120)));
+    return;
+  }
+  if (ax < 0.05) {
     const double x2 = x * x;
     c = 1.0 + x2 * (-1.0 / 2 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800)))));
     s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800))))));
@@ -30,31 +38,39 @@ inline void cos_sin(double x, double& c, double& s) {
   s = std::sin(x);
 }
 
-// Rotates pi about body axis k by -theta and q by +theta about the same axis
-// (cos theta = 1 - 2 sin^2(theta/2), sin theta = 2 sin(theta/2) cos(theta/2)).
-inline void rotate_about_body_axis(int k, double tau, const Vec3& inertia, Vec3& pi, Eigen::Quaterniond& q) {
-  const double theta = tau * pi[k] / inertia[k];
+// Rotates pi about body axis K by -theta and q by +theta about the same axis, theta = tau pi_K / I_K
+// (cos theta = 1 - 2 sin^2(theta/2), sin theta = 2 sin(theta/2) cos(theta/2); q <- q (ch, sh e_K)
+// written out per axis).
+template <int K>
+inline void rotate_about_body_axis(double tau, const Vec3& inv_inertia, Vec3& pi, Eigen::Quaterniond& q) {
   double ch = 0.0, sh = 0.0;
-  cos_sin(0.5 * theta, ch, sh);
+  cos_sin(0.5 * tau * pi[K] * inv_inertia[K], ch, sh);
   const double c = 1.0 - 2.0 * sh * sh, s = 2.0 * sh * ch;
-  const int a = (k + 1) % 3, b = (k + 2) % 3;
+  constexpr int a = (K + 1) % 3, b = (K + 2) % 3;
   const double pa = pi[a], pb = pi[b];
   pi[a] = c * pa + s * pb;
   pi[b] = -s * pa + c * pb;
-  Eigen::Quaterniond r(ch, 0.0, 0.0, 0.0);
-  r.vec()[k] = sh;
-  q = q * r;
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  if constexpr (K == 0) {
+    q = Eigen::Quaterniond(w * ch - x * sh, x * ch + w * sh, y * ch + z * sh, z * ch - y * sh);
+  } else if constexpr (K == 1) {
+    q = Eigen::Quaterniond(w * ch - y * sh, x * ch - z * sh, y * ch + w * sh, z * ch + x * sh);
+  } else {
+    q = Eigen::Quaterniond(w * ch - z * sh, x * ch + y * sh, y * ch - x * sh, z * ch + w * sh);
+  }
 }
 
-// Advances orientation q over dt for world angular momentum L (constant over the free flight).
-inline void free_rotation(Eigen::Quaterniond& q, const Vec3& L, const Vec3& inertia, double dt) {
-  Vec3 pi = q.conjugate() * L;
+// Advances orientation q over dt for world angular momentum L (constant over the free flight);
+// `rot` is Q before the step (body -> world), returns nothing, q renormalised.
+inline void free_rotation(Eigen::Quaterniond& q, const Eigen::Matrix3d& rot, const Vec3& L, const Vec3& inv_inertia,
+                          double dt) {
+  Vec3 pi = rot.transpose() * L;
   const double h = 0.5 * dt;
-  rotate_about_body_axis(0, h, inertia, pi, q);
-  rotate_about_body_axis(1, h, inertia, pi, q);
-  rotate_about_body_axis(2, dt, inertia, pi, q);
-  rotate_about_body_axis(1, h, inertia, pi, q);
-  rotate_about_body_axis(0, h, inertia, pi, q);
+  rotate_about_body_axis<0>(h, inv_inertia, pi, q);
+  rotate_about_body_axis<1>(h, inv_inertia, pi, q);
+  rotate_about_body_axis<2>(dt, inv_inertia, pi, q);
+  rotate_about_body_axis<1>(h, inv_inertia, pi, q);
+  rotate_about_body_axis<0>(h, inv_inertia, pi, q);
   q.normalize();
 }
 

@@ -51,7 +51,7 @@ inline int second_half(const VelocityVerlet&, ParticleState& p, int n, double dt
 // from x_build when `positions` (else 0).
 inline double place_members(const BodyState& b, int k, ParticleState& p, bool positions) {
   const auto& off = b.offsets[b.shape[k]];
-  const Eigen::Matrix3d rot = b.q[k].toRotationMatrix();
+  const Eigen::Matrix3d& rot = b.rot[k];
   double max_d2 = 0.0;
   for (int m = 0, i = b.first[k]; m < static_cast<int>(off.size()); ++m, ++i) {
     const Vec3 r = rot * off[m];
@@ -73,7 +73,8 @@ inline double first_half(const VelocityVerlet&, BodyState& b, ParticleState& p, 
     b.v[k] += (h * b.inv_mass[k]) * b.force[k];
     b.L[k] += h * b.torque[k];
     b.x[k] += dt * b.v[k];
-    free_rotation(b.q[k], b.L[k], b.inertia[k], dt);
+    free_rotation(b.q[k], b.rot[k], b.L[k], b.inv_inertia[k], dt);
+    b.rot[k] = b.q[k].toRotationMatrix();
     b.omega[k] = b.world_omega(k);
     const double d2 = place_members(b, k, p, true);
     max_d2 = d2 > max_d2 ? d2 : max_d2;

@@ -88,13 +88,16 @@ TEST_F(FitCsvTest, RecoversTheGeneratingModelAndRanksItFirst) {
     ++weibull_fits;
     EXPECT_EQ(f.at("status"), "ok") << f.dump();
     EXPECT_EQ(f.at("rank"), 1) << f.at("curve");
-    // 301 points at 0.2 % noise: Wald SEs are ~0.5 % of tau and ~0.003 in n (checked against the
-    // reported SEs below); bands of 3 % and 0.02 are > 5 SE and still exclude a wrong time base or
-    // normalisation, which would shift tau by far more.
-    EXPECT_NEAR(f.at("params").at("tau_s").get<double>(), 2.0, 0.06) << f.at("curve");
-    EXPECT_NEAR(f.at("params").at("n").get<double>(), 0.6, 0.02) << f.at("curve");
-    EXPECT_LT(f.at("std_errors").at("tau_s").get<double>(), 0.012);
-    EXPECT_LT(f.at("std_errors").at("n").get<double>(), 0.004);
+    // 301 points at 0.2 % noise give Wald SEs of about 1.5e-3 s in tau and 5e-4 in n (bounded
+    // two-sided below to a factor ~3); bands of 0.5 % (0.01 s) and 0.004 are ~7 SE wide, so they
+    // hold for any noise seed yet catch a wrong time base or normalisation.
+    EXPECT_NEAR(f.at("params").at("tau_s").get<double>(), 2.0, 0.01) << f.at("curve");
+    EXPECT_NEAR(f.at("params").at("n").get<double>(), 0.6, 0.004) << f.at("curve");
+    const double se_tau = f.at("std_errors").at("tau_s").get<double>(), se_n = f.at("std_errors").at("n").get<double>();
+    EXPECT_GT(se_tau, 5e-4);
+    EXPECT_LT(se_tau, 5e-3);
+    EXPECT_GT(se_n, 1.5e-4);
+    EXPECT_LT(se_n, 1.5e-3);
   }
   EXPECT_EQ(weibull_fits, 3);  // fines, near, undersize
   const auto& models = j.at("models");

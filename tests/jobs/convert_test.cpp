@@ -9,9 +9,19 @@
 namespace sievebench::jobs {
 namespace {
 
+solver::ClassSummary sphere_class(const std::string& name, double d_m, double m_kg, int n, double m0_kg) {
+  solver::ClassSummary c;
+  c.name = name;
+  c.diameter_m = c.sieve_diameter_m = c.volume_equivalent_diameter_m = d_m;
+  c.particle_mass_kg = m_kg;
+  c.initial_count = n;
+  c.initial_mass_kg = m0_kg;
+  return c;
+}
+
 solver::RunResult two_class_result() {
   solver::RunResult r;
-  r.classes = {{"fines", 0.003, 3.5e-5, 100, 3.5e-3}, {"coarse", 0.007, 4.5e-4, 10, 4.5e-3}};
+  r.classes = {sphere_class("fines", 0.003, 3.5e-5, 100, 3.5e-3), sphere_class("coarse", 0.007, 4.5e-4, 10, 4.5e-3)};
   r.samples = {{0.0, {3.5e-3, 4.5e-3}, {100, 10}, 0.1}, {0.01, {1.75e-3, 4.5e-3}, {50, 10}, 0.05}};
   r.passages = {{7, 0, 0.004}, {9, 0, 0.006}};
   r.diagnostics.steps = 1234;

@@ -254,7 +254,10 @@ TEST(LiggghtsExport, G1ScriptCarriesPerPairCoefficientsOfDeriveMaterial) {
   // gamma_n = 0.18114 N s/m (5 digits given); fines-wall: m_eff = m, so sqrt(2) larger.
   EXPECT_NEAR(gn[0], 0.18114, 5e-6);
   EXPECT_NEAR(gn[3], 0.18114 * std::sqrt(2.0), 1e-5);
-  EXPECT_NE(in.find("hooke/stiffness tangential history absolute_damping on tangential_damping off limitForce off"),
+  EXPECT_NE(in.find("pair_style gran model hooke/stiffness tangential history absolute_damping on "
+                    "tangential_damping off limitForce off\n"),
+            std::string::npos);
+  EXPECT_NE(in.find("mesh n_meshes 2 meshes deck sidewalls absolute_damping on tangential_damping off limitForce off\n"),
             std::string::npos);
   EXPECT_EQ(in.find("rolling_friction"), std::string::npos);
   // G1 protocol: dt 6.76133e-6 s; 0.3 s / dt = 44370 settle steps, 3 s = 443700, 0.01 s = 1479.
@@ -265,8 +268,9 @@ TEST(LiggghtsExport, G1ScriptCarriesPerPairCoefficientsOfDeriveMaterial) {
   // A sin 45 deg = 1.41421356237e-3 on x and z, period 0.04 s; z_pass = -1 mm - A sin 45 deg.
   EXPECT_NE(in.find("wiggle amplitude 0.00141421356237 0 0.00141421356237 period 0.04\n"), std::string::npos);
   EXPECT_NE(in.find("region onscreen block INF INF INF INF -0.00241421356237 INF units box"), std::string::npos);
-  EXPECT_NE(in.find("zplane -0.001\n"), std::string::npos);
-  EXPECT_NE(in.find("title \"t_s,fines_mass_kg,fines_count,near_mass_kg,near_count,over_mass_kg,over_count\""),
+  EXPECT_NE(in.find("primitive type 4 zplane -0.001 absolute_damping on"), std::string::npos);
+  EXPECT_NE(in.find("print \"t_s,fines_mass_kg,fines_count,near_mass_kg,near_count,over_mass_kg,over_count\" file "
+                    "residual_liggghts.csv\n"),
             std::string::npos);
 }
 
@@ -275,7 +279,7 @@ TEST(LiggghtsExport, RollingFrictionAndClippingSwitchTheModelOptions) {
   s.material.particle_particle.rolling_friction = 0.1;
   s.material.clip_attractive_normal_force = true;
   const std::string in = file_of(export_liggghts(s), "in.sievebench");
-  EXPECT_NE(in.find("tangential history rolling_friction cdt absolute_damping on tangential_damping off limitForce on"),
+  EXPECT_NE(in.find("tangential history rolling_friction cdt absolute_damping on tangential_damping off limitForce on\n"),
             std::string::npos);
   int n = 0;
   const auto mur = pair_values(in, "coefficientRollingFriction", n);

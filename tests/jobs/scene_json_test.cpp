@@ -114,6 +114,21 @@ const std::vector<Variant>& variants() {
          s.particles.classes[1].count = 1;
        }},
       {"negative_inclination", [](Scene& s) { s.deck.inclination_rad = -5.0 * std::numbers::pi / 180.0; }},
+      {"shape_rod_and_user_clump",
+       [](Scene& s) {
+         s.particles.classes[0].shape = solver::RodShape{3.5, 4};
+         s.particles.classes[1].shape = solver::UserClumpShape{{{0.0, 0.0, 0.0, 1.0}, {0.7, -0.1, 0.25, 0.6}}};
+       }},
+      {"shape_cuboid_and_disc",
+       [](Scene& s) {
+         s.particles.classes[0].shape = solver::CuboidShape{2, 3, 1, 0.8};
+         s.particles.classes[1].shape = solver::DiscShape{4.0, 4};
+       }},
+      {"shape_tetrahedron_and_dumbbell",
+       [](Scene& s) {
+         s.particles.classes[0].shape = solver::TetrahedronShape{0.9};
+         s.particles.classes[1].shape = solver::DumbbellShape{0.5};
+       }},
   };
   return list;
 }
@@ -264,6 +279,20 @@ const std::vector<Malformed>& malformed_cases() {
        "/particles/classes/1/name"},
       {"unknown_shape", [](json& d) { d["particles"]["classes"][0]["shape"] = {{"type", "cube"}}; },
        "/particles/classes/0/shape/type"},
+      {"clump_member_without_radius",
+       [](json& d) {
+         d["particles"]["classes"][0]["shape"] = {{"type", "clump"},
+                                                  {"members", json::array({{{"offset_rel", {0, 0, 0}}}})}};
+       },
+       "/particles/classes/0/shape/members/0/radius_rel"},
+      {"clump_offset_not_a_triple",
+       [](json& d) {
+         d["particles"]["classes"][0]["shape"] = {
+             {"type", "clump"}, {"members", json::array({{{"offset_rel", {0, 0}}, {"radius_rel", 1}}})}};
+       },
+       "/particles/classes/0/shape/members/0/offset_rel"},
+      {"rod_with_gaps", [](json& d) { d["particles"]["classes"][0]["shape"] = {{"type", "rod"}, {"aspect_ratio", 5}, {"sphere_count", 2}}; },
+       "/particles/classes/0/shape/sphere_count"},
       {"restitution_zero", [](json& d) { d["material"]["particle_particle"]["restitution"] = 0; },
        "/material/particle_particle/restitution"},
       {"restitution_above_one", [](json& d) { d["material"]["particle_wall"]["restitution"] = 1.5; },

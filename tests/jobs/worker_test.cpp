@@ -21,9 +21,19 @@ using db::testing::TempDb;
 
 constexpr double kLease_s = 30.0;
 
+solver::ClassSummary sphere_class(const std::string& name, double d_m, double m_kg, int n, double m0_kg) {
+  solver::ClassSummary c;
+  c.name = name;
+  c.diameter_m = c.sieve_diameter_m = c.volume_equivalent_diameter_m = d_m;
+  c.particle_mass_kg = m_kg;
+  c.initial_count = n;
+  c.initial_mass_kg = m0_kg;
+  return c;
+}
+
 solver::RunResult result_for(const solver::Scene& scene) {
   solver::RunResult r;
-  for (const auto& c : scene.particles.classes) r.classes.push_back({c.name, c.diameter_m, 1e-4, 10, 1e-3});
+  for (const auto& c : scene.particles.classes) r.classes.push_back(sphere_class(c.name, c.diameter_m, 1e-4, 10, 1e-3));
   for (int i = 0; i < 3; ++i) {
     solver::ResidualSample s;
     s.t_s = 0.1 * i;

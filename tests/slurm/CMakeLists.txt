@@ -8,3 +8,7 @@ sievebench_add_test(slurm_run_task_test LABELS unit SOURCES run_task_test.cpp LI
 # Real loopback cluster (scripts/slurm-local-cluster.sh); skips when Slurm is not installed.
 sievebench_add_test(slurm_local_cluster_test LABELS slurm SOURCES local_cluster_test.cpp
                     LIBS sievebench::slurm)
+# `sievebench work --backend slurm` end to end on the loopback cluster, against a local run.
+sievebench_add_test(slurm_sweep_test LABELS slurm SOURCES slurm_sweep_test.cpp LIBS sievebench::slurm)
+target_compile_definitions(slurm_sweep_test PRIVATE SIEVEBENCH_EXE="$<TARGET_FILE:sievebench>")
+add_dependencies(slurm_sweep_test sievebench)

@@ -1,6 +1,8 @@
 // A real single-node Slurm on loopback (scripts/slurm-local-cluster.sh), driven only through the
 // jobs/slurm wrappers: sbatch argv builder, process runner, squeue / jobcomp / scontrol parsers and the
 // failure classification. Skips when the Slurm or munge binaries are not installed; needs root.
+// Slurm's own time limit (TIMEOUT, --signal ahead of it) is exercised once, in slurm_sweep_test.cpp,
+// because its 1-minute minimum makes it the slowest test of the suite.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -19,42 +21,18 @@
 #include "jobs/slurm/sacct_parse.h"
 #include "jobs/slurm/slurm_commands.h"
 #include "jobs/slurm/squeue_parse.h"
+#include "tests/slurm/local_cluster.h"
 
 namespace sievebench::jobs::slurm {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-bool installed(const std::string& name) {
-  for (const char* dir : {"/usr/sbin", "/usr/bin", "/sbin", "/bin", "/usr/local/sbin", "/usr/local/bin"}) {
-    if (access((std::string(dir) + "/" + name).c_str(), X_OK) == 0) return true;
-  }
-  return false;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-// pids of every process named `comm` on the machine.
-std::set<int> pids_named(const std::string& comm) {
-  std::set<int> out;
-  for (const auto& entry : fs::directory_iterator("/proc")) {
-    const std::string name = entry.path().filename();
-    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string c = slurp(entry.path() / "comm");
-    if (!c.empty() && c.back() == '\n') c.pop_back();
-    if (c == comm) out.insert(std::stoi(name));
-  }
-  return out;
-}
+using testing::slurp;
 
 constexpr const char* kTaskScript = R"SH(#!/bin/sh
 # $1 = outcomes: array task 0 exits 0, 1 exits 3, 2 sleeps until scancel'ed, 3 is killed by SIGKILL.
 # $1 = trap: records a clean timeout on the --signal warning (exit 124 = kCleanTimeoutExitCode).
-# $1 = overrun: sleeps past its time limit.
 trap 'echo "clean timeout at $(date +%s)"; exit 124' USR1
 case "$1:$SLURM_ARRAY_TASK_ID" in
   outcomes:0) echo ok; exit 0 ;;
@@ -62,68 +40,18 @@ case "$1:$SLURM_ARRAY_TASK_ID" in
   outcomes:2) sleep 120 & wait ;;
   outcomes:3) kill -9 $$ ;;
   trap:*) sleep 300 & wait ;;
-  overrun:*) sleep 300 ;;
 esac
 )SH";
 
-class SlurmLocalCluster : public ::testing::Test {
+class SlurmLocalCluster : public testing::LocalClusterTest {
  protected:
   void SetUp() override {
-    for (const char* bin : {"slurmctld", "slurmd", "munged", "sbatch", "squeue", "scancel", "scontrol"}) {
-      if (!installed(bin)) {
-        GTEST_SKIP() << "Slurm is not installed (" << bin << " missing): "
-                     << "apt-get install -y --no-install-recommends slurm-wlm munge";
-      }
-    }
-    ASSERT_EQ(geteuid(), 0u) << "the loopback Slurm cluster must be started as root";
-    const std::string tag = std::to_string(getpid());
-    dir_ = fs::temp_directory_path() / ("sb_slurm_cluster_" + tag);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    // Ports derived from the pid so that parallel test processes (ctest -j) get their own cluster.
-    const int base = 20000 + 2 * (getpid() % 6000);  // below the ephemeral range (32768+)
-    options_.env = {{"SLURM_CONF", (dir_ / "slurm.conf").string()},
-                    {"SLURM_LOCAL_CTLD_PORT", std::to_string(base)},
-                    {"SLURM_LOCAL_D_PORT", std::to_string(base + 1)},
-                    {"SLURM_LOCAL_STOP_TIMEOUT_S", "10"}};
-    options_.timeout_s = 60;
-    foreign_ctld_ = pids_named("slurmctld");
-    const auto t0 = Clock::now();
-    const ProcessResult r = run_process({"bash", script(), "start", dir_.string()}, options_);
-    start_s_ = std::chrono::duration<double>(Clock::now() - t0).count();
-    started_ = true;
-    ASSERT_TRUE(r.ok()) << describe_failure({"slurm-local-cluster.sh start"}, r) << "\n" << r.stderr_text;
-    EXPECT_NE(r.stdout_text.find("export SLURM_CONF=" + (dir_ / "slurm.conf").string()), std::string::npos);
+    LocalClusterTest::SetUp();
+    if (IsSkipped() || HasFatalFailure()) return;
     std::ofstream(dir_ / "task.sh") << kTaskScript;
     fs::permissions(dir_ / "task.sh", fs::perms::owner_all, fs::perm_options::add);
     fs::create_directories(dir_ / "out");
-    std::cout << "[cluster] started in " << start_s_ << " s, state in " << dir_ << "\n";
   }
-
-  void TearDown() override {
-    if (!started_) return;
-    std::set<int> ours;
-    for (const char* name : {"munge/munged.pid", "run/slurmctld.pid", "run/slurmd.pid"}) {
-      const std::string text = slurp(dir_ / name);
-      if (!text.empty()) ours.insert(std::stoi(text));
-    }
-    const ProcessResult r = run_process({"bash", script(), "stop", dir_.string()}, options_);
-    EXPECT_TRUE(r.ok()) << describe_failure({"slurm-local-cluster.sh stop"}, r) << "\n" << r.stderr_text;
-    for (int pid : ours) EXPECT_FALSE(fs::exists("/proc/" + std::to_string(pid))) << "daemon " << pid << " still runs";
-    const std::set<int> after = pids_named("slurmctld");
-    for (int pid : foreign_ctld_) {
-      EXPECT_TRUE(after.count(pid) == 1) << "a slurmctld this test did not start (pid " << pid << ") was stopped";
-    }
-    if (HasFailure()) {
-      std::cout << "[cluster] logs kept in " << dir_ << "\n";
-    } else {
-      fs::remove_all(dir_);
-    }
-  }
-
-  static std::string script() { return std::string(SIEVEBENCH_SOURCE_DIR) + "/scripts/slurm-local-cluster.sh"; }
-
-  ProcessResult slurm(const std::vector<std::string>& argv) const { return run_process(argv, options_); }
 
   std::int64_t submit(const std::string& mode, ArrayRange array, double time_limit_s, int signal_ahead_s) const {
     SbatchRequest request;
@@ -150,10 +78,6 @@ class SlurmLocalCluster : public ::testing::Test {
     return parse_squeue(r.stdout_text);
   }
 
-  std::vector<TaskRecord> completed() const {
-    return latest_per_task(parse_jobcomp_log(slurp(dir_ / "log" / "jobcomp.log")).records);
-  }
-
   // Polls squeue (and the jobcomp log) until every job left the queue and every task has a final
   // record, or the deadline passes. `on_poll` sees the active tasks.
   template <class OnPoll>
@@ -176,12 +100,6 @@ class SlurmLocalCluster : public ::testing::Test {
     }
     return false;
   }
-
-  fs::path dir_;
-  ProcessOptions options_;
-  bool started_ = false;
-  double start_s_ = 0.0;
-  std::set<int> foreign_ctld_;
 };
 
 TEST_F(SlurmLocalCluster, ExitCodesCancelCrashAndCleanTimeout) {
@@ -258,37 +176,6 @@ TEST_F(SlurmLocalCluster, ExitCodesCancelCrashAndCleanTimeout) {
   const ProcessResult acct = slurm(sacct_argv({outcomes}, "now-1day"));
   EXPECT_FALSE(acct.ok());
   EXPECT_TRUE(is_sacct_disabled_error(acct.stderr_text + acct.stdout_text)) << acct.stderr_text;
-}
-
-// Slurm's own time-limit machinery. The smallest limit is 1 minute and slurmctld looks at limits
-// and --signal deadlines about every 30 s, so this takes 60-95 s (KillWait=5): leave it out of quick
-// runs with ctest -E HardTimeLimit. Job "trap" gets --signal=B:USR1@50 (due 10 s after the start,
-// may come up to 60 s early, or late by the 30 s check period) and records a clean timeout; job
-// "overrun" ignores the limit and ends as TIMEOUT.
-TEST_F(SlurmLocalCluster, HardTimeLimitAndSignalAhead) {
-  const auto t0 = Clock::now();
-  const std::int64_t trap = submit("trap", {0, 0, 0}, 60, 50);
-  const std::int64_t overrun = submit("overrun", {0, 0, 0}, 60, 0);
-  ASSERT_GT(trap, 0);
-  ASSERT_GT(overrun, 0);
-  double trap_done_s = -1.0;
-  ASSERT_TRUE(wait_for({{trap, 1}, {overrun, 1}}, 150, [&](const std::vector<TaskRecord>& now) {
-    if (trap_done_s < 0 && !find_task(now, trap, 0)) {
-      trap_done_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    }
-  })) << "no end within 150 s; jobcomp log:\n" << slurp(dir_ / "log" / "jobcomp.log");
-  const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::cout << "[cluster] clean timeout after " << trap_done_s << " s, TIMEOUT after " << elapsed << " s\n";
-  const auto records = completed();
-  const auto trapped = tasks_of_array(records, trap, 1)[0];
-  const auto over = tasks_of_array(records, overrun, 1)[0];
-  ASSERT_TRUE(trapped && over);
-  EXPECT_EQ(trapped->exit_code, kCleanTimeoutExitCode);
-  EXPECT_EQ(classify(*trapped).failure, FailureClass::timeout);
-  EXPECT_LT(trap_done_s, 59.0);  // the warning came before the limit
-  EXPECT_EQ(over->state, SlurmState::timeout);
-  EXPECT_EQ(classify(*over).failure, FailureClass::timeout);
-  EXPECT_GE(elapsed, 59.0);  // never before the 60 s limit
 }
 
 }  // namespace

@@ -24,6 +24,10 @@ void expect_identical(const solver::RunResult& a, const solver::RunResult& b) {
   for (std::size_t i = 0; i < a.classes.size(); ++i) {
     EXPECT_EQ(a.classes[i].name, b.classes[i].name);
     expect_same_bits(a.classes[i].diameter_m, b.classes[i].diameter_m, "diameter_m");
+    expect_same_bits(a.classes[i].sieve_diameter_m, b.classes[i].sieve_diameter_m, "sieve_diameter_m");
+    expect_same_bits(a.classes[i].volume_equivalent_diameter_m, b.classes[i].volume_equivalent_diameter_m,
+                     "volume_equivalent_diameter_m");
+    EXPECT_EQ(a.classes[i].member_spheres, b.classes[i].member_spheres);
     expect_same_bits(a.classes[i].particle_mass_kg, b.classes[i].particle_mass_kg, "particle_mass_kg");
     EXPECT_EQ(a.classes[i].initial_count, b.classes[i].initial_count);
     expect_same_bits(a.classes[i].initial_mass_kg, b.classes[i].initial_mass_kg, "initial_mass_kg");
@@ -49,9 +53,11 @@ void expect_identical(const solver::RunResult& a, const solver::RunResult& b) {
   EXPECT_EQ(da.steps, db.steps);
   EXPECT_EQ(da.settle_steps, db.settle_steps);
   EXPECT_EQ(da.particle_steps, db.particle_steps);
+  EXPECT_EQ(da.sphere_steps, db.sphere_steps);
   EXPECT_EQ(da.neighbor_rebuilds, db.neighbor_rebuilds);
   for (auto m : {&solver::Diagnostics::dt_s, &solver::Diagnostics::min_contact_time_s,
-                 &solver::Diagnostics::max_overlap_ratio, &solver::Diagnostics::settle_wall_s,
+                 &solver::Diagnostics::max_overlap_ratio, &solver::Diagnostics::sphere_steps_per_s,
+                 &solver::Diagnostics::settle_wall_s,
                  &solver::Diagnostics::settle_cpu_s, &solver::Diagnostics::vibrate_wall_s,
                  &solver::Diagnostics::vibrate_cpu_s, &solver::Diagnostics::wall_time_s,
                  &solver::Diagnostics::cpu_time_s, &solver::Diagnostics::particle_steps_per_s,
@@ -76,7 +82,7 @@ TEST(SlurmRunResultJson, ExactRoundTripThroughText) {
 TEST(SlurmRunResultJson, RandomDoublesRoundTripBitExactly) {
   std::mt19937_64 rng(20240513);
   solver::RunResult r;
-  r.classes = {{"a", 1e-3, 1e-6, 1, 1e-6}};
+  r.classes = {slurm::testing::class_summary("a", 1e-3, 1e-6, 1, 1e-6)};
   for (int i = 0; i < 2000; ++i) {
     double v = std::bit_cast<double>(rng());
     if (!std::isfinite(v)) v = -0.0;

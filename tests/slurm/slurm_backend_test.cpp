@@ -13,10 +13,12 @@
 #include "db/result_store.h"
 #include "db/sweep_store.h"
 #include "jobs/service.h"
+#include "jobs/slurm/case_file_names.h"
 #include "jobs/slurm/manifest.h"
 #include "jobs/slurm/result_file.h"
 #include "jobs/slurm/slurm_jobs_view.h"
 #include "tests/db/temp_db.h"
+#include "tests/slurm/sample_run_result.h"
 
 namespace sievebench::jobs::slurm {
 namespace {
@@ -69,7 +71,7 @@ class FakeSlurm final : public SlurmClient {
 
 solver::RunResult small_result(double scale) {
   solver::RunResult r;
-  r.classes = {{"fines", 0.003, 3.5e-5, 10, 3.5e-4}};
+  r.classes = {testing::class_summary("fines", 0.003, 3.5e-5, 10, 3.5e-4)};
   for (int i = 0; i < 4; ++i) {
     solver::ResidualSample s;
     s.t_s = 0.1 * i;
@@ -153,7 +155,7 @@ TEST_F(SlurmBackendTest, PacksCasesSplitsArraysAndRecordsTaskIds) {
   std::ifstream script(shared / batch / "task.sh");
   const std::string text{std::istreambuf_iterator<char>(script), {}};
   EXPECT_NE(text.find("exec '/opt/sb/bin/sievebench' run-task '" + (shared / batch / "manifests" / "task_").string() +
-                      "\"$(($1 + SLURM_ARRAY_TASK_ID))\".json"),
+                      "'\"$(($1 + SLURM_ARRAY_TASK_ID))\".json"),
             std::string::npos)
       << text;
 }

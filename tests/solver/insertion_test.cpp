@@ -5,7 +5,9 @@
 
 #include <cmath>
 
+#include "solver/engine.h"
 #include "solver/material.h"
+#include "solver/shape/shape_properties.h"
 #include "solver/simulation.h"
 #include "tests/solver/test_scenes.h"
 
@@ -84,6 +86,52 @@ TEST(SolverInsertion, OverfullBoxFailsWithPath) {
     EXPECT_EQ(e.problems()[0].path, "/particles/packing");
     EXPECT_NE(e.problems()[0].message.find("class 'big'"), std::string::npos);
   }
+}
+
+
+// Mixed scene (spheres, dumbbells, tetrahedra; mass fractions): random sequential addition with
+// random orientations places every member sphere inside the box (walls + gap, z >= z_min) and no two
+// spheres of different particles closer than r_i + r_j + gap (brute force over all member spheres
+// from the engine's state); same seed, same placement including orientations; counts from the clump
+// particle masses.
+TEST(SolverInsertion, ClumpsPackedWithOrientationsAndNoOverlap) {
+  Scene s = testing::base_scene();
+  SizeClass dumb = s.particles.classes[0], tet = s.particles.classes[0];
+  dumb.name = "dumbbells";
+  dumb.shape = DumbbellShape{0.5};
+  tet.name = "tetra";
+  tet.diameter_m = 4.5e-3;
+  tet.shape = TetrahedronShape{1.0};
+  s.particles.classes.push_back(dumb);
+  s.particles.classes.push_back(tet);
+  for (auto& c : s.particles.classes) {
+    c.count.reset();
+    c.mass_fraction = 1.0 / 3.0;
+  }
+  s.particles.total_mass_kg = 0.01;
+  const auto counts = class_counts(s);
+  EXPECT_EQ(counts[1], static_cast<int>(std::llround(0.01 / 3.0 / particle_mass(dumb, 2500.0))));
+  const auto a = initial_particles(s), b = initial_particles(s);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].x_m, b[k].x_m);
+    EXPECT_EQ(a[k].qx, b[k].qx);
+  }
+  Engine e(s, a);
+  const auto& p = e.state();
+  const auto& rp = std::get<RandomPacking>(s.particles.packing);
+  const double gap = rp.min_gap_m;
+  for (int i = 0; i < p.size(); ++i) {
+    EXPECT_LE(std::abs(p.x[i].x()), 0.03 - p.radius[i] - gap + 1e-12);
+    EXPECT_LE(std::abs(p.x[i].y()), 0.03 - p.radius[i] - gap + 1e-12);
+    EXPECT_GE(p.x[i].z(), rp.z_min_m + p.radius[i] - 1e-12);
+    for (int j = i + 1; j < p.size(); ++j) {
+      if (p.id[i] == p.id[j]) continue;
+      EXPECT_GE((p.x[i] - p.x[j]).norm(), p.radius[i] + p.radius[j] + gap - 1e-12);
+    }
+  }
+  EXPECT_EQ(e.bodies().size(), counts[1] + counts[2]);
+  EXPECT_EQ(e.free_spheres(), counts[0]);
 }
 
 }  // namespace

@@ -110,5 +110,20 @@ TEST(SolverNeighborList, RemoveRenumbers) {
   for (const auto& p : nl.pairs()) EXPECT_EQ(p.history, Vec3(kept.x[p.i].x(), kept.x[p.j].x(), 0.0));
 }
 
+
+// Members of one clump are never paired; members of different bodies and free spheres are.
+TEST(SolverNeighborList, SkipsPairsWithinOneBody) {
+  const std::vector<Vec3> x{Vec3(0, 0, 0), Vec3(1e-3, 0, 0), Vec3(2e-3, 0, 0), Vec3(3e-3, 0, 0)};
+  const std::vector<double> r(4, 1e-3);
+  const std::vector<int> cls(4, 0), body{-1, 0, 0, 1};
+  NeighborList nl;
+  nl.build(x, r, cls, 1, 0.5e-3, &body);
+  std::vector<std::pair<int, int>> got;
+  for (const auto& e : nl.pairs()) got.emplace_back(e.i, e.j);
+  // Cut-off r_i + r_j + skin = 2.5 mm: (0,3) is too far, (1,2) is inside body 0.
+  const std::vector<std::pair<int, int>> want{{0, 1}, {0, 2}, {1, 3}, {2, 3}};
+  EXPECT_EQ(got, want);
+}
+
 }  // namespace
 }  // namespace sievebench::solver
