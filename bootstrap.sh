@@ -35,8 +35,7 @@ build() {
 case "${1:-}" in
   main)
     install_packages; build
-    "$BUILD_DIR/cli/sievebench" scene --example > "$BUILD_DIR/example_scene.json"
-    "$BUILD_DIR/cli/sievebench" simulate "$BUILD_DIR/example_scene.json"
+    "$BUILD_DIR/cli/sievebench" demo
     ;;
   test)
     install_packages; build

@@ -28,14 +28,14 @@ std::int64_t renew_leases(Connection& c, std::string_view worker_id, double leas
 
 std::vector<OpenAttempt> open_attempts(Connection& c, std::string_view backend) {
   auto s = c.cached(
-      "SELECT a.job_id, a.n, a.worker_id, a.external_id, a.started_at FROM attempts a"
+      "SELECT a.job_id, a.n, a.worker_id, a.external_id, a.started_at, j.heartbeat_at FROM attempts a"
       " JOIN jobs j ON j.id = a.job_id AND j.attempt = a.n AND j.state = 'running'"
       " WHERE a.outcome = 'running' AND a.backend = ?1 ORDER BY a.job_id");
   s->bind(1, backend);
   std::vector<OpenAttempt> out;
   while (s->step()) {
     out.push_back({JobId{s->column_int64(0)}, s->column_int(1), s->column_text(2), s->column_optional_text(3),
-                   s->column_double(4)});
+                   s->column_double(4), s->column_optional_double(5)});
   }
   return out;
 }

@@ -29,10 +29,11 @@ struct OpenAttempt {
   std::string worker_id;
   std::optional<std::string> external_id;
   double started_at = 0.0;
+  std::optional<double> heartbeat_at;  // the job's last lease renewal
 };
 
 // The open attempts (job running at that attempt, attempts.outcome = 'running') of `backend`,
-// ordered by job id.
+// with their job's heartbeat_at, ordered by job id.
 std::vector<OpenAttempt> open_attempts(Connection& c, std::string_view backend);
 
 }  // namespace sievebench::db

@@ -62,6 +62,14 @@ std::vector<std::string> models_from_json(std::string_view models_json) {
   return out;
 }
 
+// Registry flag (a placeholder row of a run without curves has curve_index -1 too, but is no joint fit).
+bool is_joint_model(const std::string& name) {
+  for (const fitting::ModelInfo& m : fitting::registry()) {
+    if (m.name == name) return m.joint;
+  }
+  return false;
+}
+
 struct RunContext {
   db::JobId job;
   db::SweepId sweep;
@@ -164,7 +172,7 @@ db::FitRecord to_fit_record(const fitting::FitResult& f, db::RunId run, int scop
   for (double v : f.correlation) corr.push_back(number_or_null(v));
   const json extra = {
       {"curve_label", f.curve_label},
-      {"joint", f.curve_index < 0},
+      {"joint", is_joint_model(f.model)},
       {"window_limited", f.window_limited},
       {"aic", number_or_null(f.aic)},
       {"lag1_autocorr", number_or_null(f.lag1_autocorr)},

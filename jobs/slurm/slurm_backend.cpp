@@ -477,9 +477,14 @@ void SlurmBackend::cancel(const std::vector<std::string>& batch_ids, bool /*forc
 
 std::vector<std::string> SlurmBackend::adopt() {
   std::map<std::string, std::set<std::pair<std::int64_t, int>>> open;  // worker id -> (job, attempt)
+  std::set<std::string> alive;  // batches whose driver renewed a lease within lease_s / 2
+  const double now = clock_.now_s();
   for (const db::OpenAttempt& a : db::open_attempts(c_, "slurm")) {
-    if (a.worker_id.rfind("slurm:", 0) == 0) open[a.worker_id].insert({a.job.value, a.attempt});
+    if (a.worker_id.rfind("slurm:", 0) != 0) continue;
+    open[a.worker_id].insert({a.job.value, a.attempt});
+    if (a.heartbeat_at && now - *a.heartbeat_at < o_.lease_s / 2.0) alive.insert(a.worker_id);
   }
+  for (const std::string& w : alive) open.erase(w);
   std::vector<std::string> adopted;
   for (const auto& [worker_id, attempts] : open) {
     const std::string id = worker_id.substr(6);
@@ -496,7 +501,8 @@ std::vector<std::string> SlurmBackend::adopt() {
       b.dir = dir;
       b.submitted_at = doc.at("submitted_at_s").get<double>();
       for (const auto& a : doc.at("arrays")) {
-        b.arrays.push_back({a.at("array_job_id").get<std::int64_t>(), a.at("offset").get<int>(), a.at("count").get<int>()});
+        b.arrays.push_back(
+            {a.at("array_job_id").get<std::int64_t>(), a.at("offset").get<int>(), a.at("count").get<int>()});
       }
       for (const auto& t : doc.at("tasks")) {
         TaskSlot slot;

@@ -88,8 +88,9 @@ class SlurmBackend final : public Backend {
   // scancel of the batch's arrays (force makes no difference: Slurm signals, then kills).
   void cancel(const std::vector<std::string>& batch_ids, bool force) override;
 
-  // Takes over the batches of open "slurm" attempts whose batch file is in shared_dir (a driver
-  // that was stopped and started again); returns their ids.
+  // Takes over the batches of open "slurm" attempts whose batch file is in shared_dir and whose
+  // leases nobody renewed for lease_s / 2 (their driver was stopped; a live driver renews at every
+  // poll, at least every lease_s / 3); returns their ids.
   std::vector<std::string> adopt();
 
   // Lines describing what happened since the last call (submissions, ingests, failures).

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <map>
+#include <stdexcept>
 #include <thread>
 
 #include "db/job_queue.h"
@@ -12,6 +13,9 @@ namespace sievebench::jobs::slurm {
 SlurmWorkSummary drive_slurm(SlurmBackend& backend, const SlurmWorkOptions& o, const std::string& db_path,
                              const std::atomic<int>& stop_signals,
                              const std::function<void(const std::string&)>& on_event) {
+  if (!(o.poll_interval_s > 0) || o.poll_interval_s > o.backend.lease_s / 3.0) {
+    throw std::invalid_argument("--poll-s must be in (0, --lease-s / 3] so that leases are renewed in time");
+  }
   db::Connection c = db::Connection::open(db_path);
   SlurmWorkSummary sum;
   auto flush = [&] {
@@ -44,7 +48,9 @@ SlurmWorkSummary drive_slurm(SlurmBackend& backend, const SlurmWorkOptions& o, c
     flush();
     if (!live.empty()) {
       std::vector<std::string> still;
-      for (const ExecutionStatus& st : backend.poll(live)) {
+      const std::vector<ExecutionStatus> statuses = backend.poll(live);
+      flush();
+      for (const ExecutionStatus& st : statuses) {
         if (st.state == ExecutionState::running) {
           still.push_back(st.external_id);
         } else if (on_event) {
@@ -52,7 +58,6 @@ SlurmWorkSummary drive_slurm(SlurmBackend& backend, const SlurmWorkOptions& o, c
         }
       }
       live.swap(still);
-      flush();
     }
     if (live.empty()) {
       const bool more_allowed = o.max_jobs <= 0 || backend.claimed() < o.max_jobs;

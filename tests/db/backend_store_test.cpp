@@ -47,6 +47,9 @@ TEST_F(DbBackendStore, ExternalIdIsFencedByTheLease) {
   EXPECT_EQ(open[0].worker_id, "slurm:b1");
   EXPECT_EQ(open[0].external_id, std::optional<std::string>("7_0"));
   EXPECT_DOUBLE_EQ(open[0].started_at, 100.0);
+  EXPECT_EQ(open[0].heartbeat_at, std::optional<double>(100.0));
+  ASSERT_EQ(renew_leases(c(), "slurm:b1", kLease, 130.0), 1);
+  EXPECT_EQ(open_attempts(c(), "slurm")[0].heartbeat_at, std::optional<double>(130.0));
   // A cancelled job's attempt is closed: no longer open, and its id can no longer be changed.
   CancelFilter f;
   f.ids = {job->id};

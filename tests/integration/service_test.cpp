@@ -87,7 +87,7 @@ TEST(Service, SupervisorRecordsACrashedWorkersJobWithItsSignal) {
   expect_integrity(box);
 }
 
-TEST(Service, SigtermMidSweepLeavesNoRunningJobAndWorkResumes) {
+TEST(Service, SigtermMidSweepReleasesJobsAndWritesNothingHalfway) {
   Sandbox box;
   box.write("sweep.json", sweep("term", {"slow fake:sleep=3"}, 6).dump());
   ASSERT_EQ(box.run({"submit", "sweep.json"}).exit_code, 0);

@@ -12,6 +12,11 @@
 #include "db/job_queue.h"
 #include "db/result_store.h"
 #include "fitting/model_registry.h"
+#include "jobs/canonical.h"
+#include "jobs/clock.h"
+#include "jobs/example_scene.h"
+#include "jobs/scene_json.h"
+#include "jobs/worker.h"
 #include "tests/jobs/fit_test_data.h"
 
 namespace sievebench::jobs {
@@ -180,6 +185,7 @@ TEST_F(FitStageTest, FailuresAreRowsWithAStatusNeverExceptions) {
     EXPECT_EQ(f.status, "bad_input");
     EXPECT_EQ(f.scope, db::kScopeAllUndersize);
     EXPECT_NE(f.message.find("aperture"), std::string::npos) << f.message;
+    EXPECT_FALSE(json::parse(f.extra_json).at("joint").get<bool>());  // a failure to rank, not a joint fit
   }
   db::FitFilter fb;
   fb.run_id = runs[1];
@@ -188,6 +194,88 @@ TEST_F(FitStageTest, FailuresAreRowsWithAStatusNeverExceptions) {
   EXPECT_EQ(b_fits.at({1, "first_order"}).status, "ok");
   // Both runs are now complete for their models: not reported as missing again.
   EXPECT_TRUE(fit_runs(c(), {}, {}).empty());
+}
+
+// The worker's fitting stage (jobs/worker.cpp): fits right after db::complete with the sweep's
+// models; a fitting problem is reported, never a job failure.
+class WorkerFitTest : public FitStageTest {
+ protected:
+  db::ClaimedJob queue_one(const std::string& sweep, const std::string& models_json) {
+    db::SweepSpec s = db::testing::make_sweep(sweep);
+    s.fit_models_json = models_json;
+    db::NewJob j;
+    j.case_key = sweep + "-k";
+    j.params_json = canonical_dump(canonical_scene(example_scene_json()));
+    db::insert_sweep(c(), s, {j}, clock_.now_s());
+    return *db::claim_next(c(), db::testing::worker("w1"), 60.0, clock_.now_s());
+  }
+  // Classes of the scene; a class below the 5 mm aperture loses mass as exp(-k t), k = 1/d_mm 1/s.
+  static solver::RunResult synthetic(const solver::Scene& scene, const solver::RunHooks&) {
+    solver::RunResult r;
+    for (const auto& c : scene.particles.classes) {
+      solver::ClassSummary k;
+      k.name = c.name;
+      k.diameter_m = c.diameter_m;
+      k.particle_mass_kg = 1e-4;
+      k.initial_count = 100;
+      k.initial_mass_kg = 1e-2;
+      r.classes.push_back(k);
+    }
+    for (int i = 0; i <= 100; ++i) {
+      solver::ResidualSample s;
+      s.t_s = 0.02 * i;
+      for (const auto& k : r.classes) {
+        const double f = k.diameter_m < 0.005 ? std::exp(-s.t_s / (k.diameter_m * 1e3)) : 1.0;
+        s.mass_kg.push_back(k.initial_mass_kg * f);
+        s.count.push_back(static_cast<int>(std::lround(100 * f)));
+      }
+      r.samples.push_back(s);
+    }
+    return r;
+  }
+  WorkerOptions options() {
+    WorkerOptions o;
+    o.identity = db::testing::worker("w1");
+    return o;
+  }
+  FakeClock clock_{1.0e9};
+};
+
+TEST_F(WorkerFitTest, WorkerFitsEachStoredRunWithTheSweepModels) {
+  const db::ClaimedJob job = queue_one("s", R"(["first_order"])");
+  Worker w(c(), clock_, &WorkerFitTest::synthetic, options());
+  const JobReport rep = w.process_job(job);
+  ASSERT_EQ(rep.outcome, JobOutcome::done) << rep.message;
+  EXPECT_TRUE(rep.fit_error.empty()) << rep.fit_error;
+  EXPECT_EQ(rep.n_fits, 3);  // fines, near-size, whole undersize; the 7 mm class cannot pass
+  EXPECT_GT(rep.fit_wall_time_s, 0.0);
+  const auto fits = by_scope_model(db::list_fits(c()));
+  ASSERT_EQ(fits.size(), 3u);
+  // Noise-free exp(-t/3) must give k = 1/3 1/s; the 3e-4 relative band allows only for the
+  // optimiser's convergence tolerance.
+  EXPECT_NEAR(json::parse(fits.at({0, "first_order"}).params_json).at("k_per_s").get<double>(), 1.0 / 3.0, 1e-4);
+}
+
+TEST_F(WorkerFitTest, AFittingProblemNeverFailsTheJob) {
+  // An unknown model name (submit rejects it; written here behind its back) stops the fitting stage.
+  const db::ClaimedJob job = queue_one("s", R"(["first_order","no_such_model"])");
+  Worker w(c(), clock_, &WorkerFitTest::synthetic, options());
+  const JobReport rep = w.process_job(job);
+  EXPECT_EQ(rep.outcome, JobOutcome::done);
+  EXPECT_NE(rep.fit_error.find("no_such_model"), std::string::npos) << rep.fit_error;
+  EXPECT_EQ(db::job_detail(c(), job.id)->job.state, db::JobState::done);
+  EXPECT_TRUE(db::list_fits(c()).empty());
+}
+
+TEST_F(WorkerFitTest, FittingCanBeSwitchedOff) {
+  const db::ClaimedJob job = queue_one("s", R"(["first_order"])");
+  WorkerOptions o = options();
+  o.fit_after_run = false;
+  Worker w(c(), clock_, &WorkerFitTest::synthetic, o);
+  EXPECT_EQ(w.process_job(job).outcome, JobOutcome::done);
+  EXPECT_TRUE(db::list_fits(c()).empty());
+  EXPECT_EQ(fit_runs(c(), {}, {}).size(), 1u);  // `sievebench fit` completes it later
+  EXPECT_EQ(db::list_fits(c()).size(), 3u);
 }
 
 TEST(FitStageGeometry, DeckGeometryFromSceneJson) {

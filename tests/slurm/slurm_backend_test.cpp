@@ -263,6 +263,9 @@ TEST_F(SlurmBackendTest, AnotherDriverAdoptsOpenBatches) {
     batch = first.submit({});
   }
   SlurmBackend second(options(1), slurm, clock);
+  // Its leases were renewed just now: the first driver may still be alive.
+  EXPECT_TRUE(second.adopt().empty());
+  clock.advance(31.0);  // > lease_s / 2 without a renewal
   EXPECT_EQ(second.adopt(), std::vector<std::string>{batch});
   write_case_result(results(batch), {"case0", 1, 1, "cafe01", "dem", small_result(1.0)});
   slurm.set_done(100, 0, SlurmState::completed);

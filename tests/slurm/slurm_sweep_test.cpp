@@ -34,8 +34,10 @@ using Clock = std::chrono::steady_clock;
 using testing::slurp;
 
 // Simulated time of the cases that must still be running when they are cancelled: long enough to
-// be caught RUNNING after their task's first case ended, short enough for the rerun to finish.
-constexpr double kLongCase_s = 1.5;
+// be caught RUNNING after their task's first case ended, short enough for the rerun to finish. The
+// fines pass within the first second, then the remaining 50 coarse spheres cost about 0.05 s of
+// wall time per simulated second on one core (measured): 150 s -> about 7 s.
+constexpr double kLongCase_s = 150.0;
 
 json base_scene() {
   json s = example_scene_json();
@@ -43,27 +45,29 @@ json base_scene() {
   return s;
 }
 
-// Cases in job-id order: ok_a, ok_b, unstable, long_a (its task is scancel'ed), long_c (`cancel`).
-// dt_s = 5e-4 s is about four contact times (k = 1e4 N/m, 3 mm glass spheres: t_c ~ 1.3e-4 s), so
-// the first impacts overlap beyond the solver's instability threshold.
+// Cases in job-id order: ok_a, ok_b, unstable, long_a (its task is scancel'ed), long_c (`cancel`),
+// as one zip axis over the whole /run object (axis values must be distinct). dt_s = 5e-4 s is
+// about four contact times (k = 1e4 N/m, 3 mm glass spheres: t_c ~ 1.3e-4 s), so the first impacts
+// overlap beyond the solver's instability threshold (measured: "overlap 0.546 of radius > 0.25").
 json main_sweep(int n_cases) {
-  const json frac = {{"fraction_of_contact_time", 0.05}};
-  json freq = {25, 30, 25, 25, 30}, time = {0.1, 0.1, 0.1, kLongCase_s, kLongCase_s};
-  json step = {frac, frac, {{"dt_s", 5e-4}}, frac, frac}, unsafe = {false, false, true, false, false};
-  for (json* a : {&freq, &time, &step, &unsafe}) a->erase(a->begin() + n_cases, a->end());
+  const json base = base_scene()["run"];
+  std::vector<json> runs(5, base);
+  runs[1]["simulated_time_s"] = 0.12;
+  runs[2]["time_step"] = {{"dt_s", 5e-4}};
+  runs[2]["allow_unsafe_time_step"] = true;
+  runs[3]["simulated_time_s"] = kLongCase_s;
+  runs[4]["simulated_time_s"] = kLongCase_s + 1.0;
+  runs.resize(static_cast<std::size_t>(n_cases));
   return {{"name", "main"},
           {"base", base_scene()},
           {"mode", "zip"},
-          {"axes", json::array({{{"path", "/motion/frequency_hz"}, {"values", freq}},
-                                {{"path", "/run/simulated_time_s"}, {"values", time}},
-                                {{"path", "/run/time_step"}, {"values", step}},
-                                {{"path", "/run/allow_unsafe_time_step"}, {"values", unsafe}}})},
+          {"axes", json::array({{{"path", "/run"}, {"values", runs}}})},
           {"max_attempts", 2}};
 }
 
 json slow_sweep() {
   json s = base_scene();
-  s["run"]["simulated_time_s"] = 500.0;  // hours of DEM: only the time limit ends it
+  s["run"]["simulated_time_s"] = 5000.0;  // about 4 minutes of wall time: only the time limit ends it
   return {{"name", "slow"}, {"base", s}, {"max_attempts", 1}};
 }
 
@@ -95,7 +99,7 @@ class SlurmSweep : public testing::LocalClusterTest {
     const fs::path file = dir_ / (name + ".json");
     std::ofstream(file) << sweep.dump(1);
     const ProcessResult r = sb({"submit", file.string(), "--db", db});
-    ASSERT_TRUE(r.ok()) << describe_failure({"sievebench submit"}, r) << "\n" << r.stdout_text;
+    ASSERT_TRUE(r.ok()) << describe_failure({"sievebench submit"}, r) << "\n" << r.stdout_text << r.stderr_text;
   }
 
   std::vector<std::string> slurm_work(const std::string& db, const std::string& time_limit_s) const {
@@ -163,7 +167,7 @@ TEST_F(SlurmSweep, SweepWithFailureCancelsTimeLimitAndRerun) {
   const std::int64_t overrun_id = parse_sbatch_parsable(o.stdout_text).job_id;
 
   // Driver 1: only the slow case (job 1), with the 1-minute minimum limit; runs in the background.
-  submit(db, "slow", slow_sweep());
+  ASSERT_NO_FATAL_FAILURE(submit(db, "slow", slow_sweep()));
   std::vector<std::string> slow_args = slurm_work(db, "60");
   slow_args.insert(slow_args.end(), {"--max-jobs", "1"});
   auto slow_driver = std::async(std::launch::async, [this, slow_args] { return sb(slow_args, 200.0); });
@@ -172,7 +176,7 @@ TEST_F(SlurmSweep, SweepWithFailureCancelsTimeLimitAndRerun) {
   ASSERT_FALSE(view(db, 1).external_id.empty()) << "the slow case was not submitted";
 
   // Driver 2: the main sweep (jobs 2..6) in tasks {2,3} {4,5} {6}, one array each (--array-max 1).
-  submit(db, "main", main_sweep(5));
+  ASSERT_NO_FATAL_FAILURE(submit(db, "main", main_sweep(5)));
   auto main_driver = std::async(std::launch::async, [this, db] { return sb(slurm_work(db, "600"), 150.0); });
 
   bool scancelled = false, cancelled = false, status_seen = false;
@@ -242,7 +246,7 @@ TEST_F(SlurmSweep, SweepWithFailureCancelsTimeLimitAndRerun) {
   // The same three short cases through the local backend: identical results and reasons.
   const std::string local_db = (dir_ / "local.db").string();
   ASSERT_TRUE(sb({"init", "--db", local_db}).ok());
-  submit(local_db, "main", main_sweep(3));
+  ASSERT_NO_FATAL_FAILURE(submit(local_db, "main", main_sweep(3)));
   const ProcessResult local = sb({"work", "--db", local_db, "-j", "1", "--quiet"});
   ASSERT_TRUE(local.ok()) << describe_failure({"work"}, local) << local.stderr_text;
   {
