@@ -15,19 +15,6 @@
 #include "jobs/service.h"
 
 namespace sievebench::cli {
-namespace {
-
-std::string csv_text(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"') out += '"';
-    out += ch;
-  }
-  return out + "\"";
-}
-
-}  // namespace
 
 Action setup_export(CLI::App& app) {
   struct Options {
@@ -53,11 +40,11 @@ Action setup_export(CLI::App& app) {
            "remaining_fraction,axes_json\n";
     std::int64_t n = 0;
     s.for_each_residual_row(sweep, [&](const db::ResidualExportRow& r) {
-      out << r.run_id.value << ',' << r.job_id.value << ',' << csv_text(r.sweep_name) << ',' << r.case_key << ','
-          << r.seed << ',' << r.size_class << ',' << csv_text(r.class_name) << ',' << r.diameter_m << ',' << r.t_s
+      out << r.run_id.value << ',' << r.job_id.value << ',' << csv_field(r.sweep_name) << ',' << r.case_key << ','
+          << r.seed << ',' << r.size_class << ',' << csv_field(r.class_name) << ',' << r.diameter_m << ',' << r.t_s
           << ',' << r.mass_kg << ',' << r.count << ',';
       if (r.remaining_fraction) out << *r.remaining_fraction;
-      out << ',' << csv_text(r.axes_json) << '\n';
+      out << ',' << csv_field(r.axes_json) << '\n';
       ++n;
     });
     if (!o->out.empty()) {

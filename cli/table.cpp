@@ -35,8 +35,6 @@ std::string cell_text(const Cell& cell, bool exact) {
   return std::visit(V{exact}, cell);
 }
 
-namespace {
-
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string out = "\"";
@@ -46,6 +44,8 @@ std::string csv_field(const std::string& s) {
   }
   return out + "\"";
 }
+
+namespace {
 
 nlohmann::json cell_json(const Cell& cell) {
   struct V {

@@ -1,5 +1,7 @@
 #include "jobs/convert.h"
 
+#include <sstream>
+
 #include <nlohmann/json.hpp>
 
 #include "db/result_store.h"
@@ -64,6 +66,21 @@ db::RunRecord to_run_record(const solver::RunResult& result, const RunProvenance
   r.diagnostics_json = diag.dump();
   db::validate_run_record(r);
   return r;
+}
+
+std::string instability_message(const solver::RunResult& result) {
+  if (!result.instability) return "solver reported an instability without details";
+  std::ostringstream o;
+  o << result.instability->cause << " at t_s=" << result.instability->t_s << ", particle "
+    << result.instability->particle_id;
+  return o.str();
+}
+
+std::string seconds_text(double seconds) {
+  std::ostringstream o;
+  o.precision(4);
+  o << seconds << " s";
+  return o.str();
 }
 
 }  // namespace sievebench::jobs

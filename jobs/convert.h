@@ -31,4 +31,9 @@ std::string stop_reason_keyword(solver::StopReason reason);
 // count per class, a passage of an unknown class), exactly as db::validate_run_record would.
 db::RunRecord to_run_record(const solver::RunResult& result, const RunProvenance& provenance);
 
+// Failure texts shared by every backend, so the same case stores the same reason wherever it ran:
+// "<cause> at t_s=<t>, particle <id>" for an unstable run, and "<s> s" (4 significant digits).
+std::string instability_message(const solver::RunResult& result);
+std::string seconds_text(double seconds);
+
 }  // namespace sievebench::jobs

@@ -20,20 +20,6 @@ namespace {
 
 enum class StopCause { none, shutdown, timeout, lease_lost };
 
-std::string seconds_text(double s) {
-  std::ostringstream o;
-  o.precision(4);
-  o << s << " s";
-  return o.str();
-}
-
-std::string instability_message(const solver::RunResult& r) {
-  if (!r.instability) return "solver reported an instability without details";
-  std::ostringstream o;
-  o << r.instability->cause << " at t_s=" << r.instability->t_s << ", particle " << r.instability->particle_id;
-  return o.str();
-}
-
 }  // namespace
 
 std::string_view to_string(JobOutcome outcome) {

@@ -4,6 +4,7 @@
 #include <new>
 #include <sstream>
 
+#include "jobs/convert.h"
 #include "jobs/problem.h"
 #include "jobs/scene_json.h"
 #include "jobs/slurm/failure_class.h"
@@ -15,20 +16,6 @@ namespace {
 
 using SteadyClock = std::chrono::steady_clock;
 
-std::string seconds_text(double s) {
-  std::ostringstream o;
-  o.precision(4);
-  o << s << " s";
-  return o.str();
-}
-
-// Same text as the local worker's, so that both backends store the same reason for the same case.
-std::string instability_message(const solver::RunResult& r) {
-  if (!r.instability) return "solver reported an instability without details";
-  std::ostringstream o;
-  o << r.instability->cause << " at t_s=" << r.instability->t_s << ", particle " << r.instability->particle_id;
-  return o.str();
-}
 
 enum class StopCause { none, case_limit, time_warning };
 
