@@ -3,24 +3,9 @@
 #include <cmath>
 #include <limits>
 
+#include "jobs/problem.h"
+
 namespace sievebench::jobs::slurm {
-namespace {
-
-std::string escape_token(std::string_view token) {
-  std::string out;
-  for (char c : token) {
-    if (c == '~') {
-      out += "~0";
-    } else if (c == '/') {
-      out += "~1";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
-}  // namespace
 
 nlohmann::json double_to_json(double value) {
   if (std::isnan(value)) return "nan";
@@ -38,7 +23,7 @@ void JsonReader::expect_object(std::initializer_list<std::string_view> allowed) 
   for (const auto& [key, v] : value_.items()) {
     bool known = false;
     for (auto a : allowed) known = known || a == key;
-    if (!known) throw FormatError(pointer_ + "/" + escape_token(key), "unknown field");
+    if (!known) throw FormatError(pointer_ + "/" + escape_pointer_token(key), "unknown field");
   }
 }
 
@@ -49,7 +34,7 @@ void JsonReader::expect_array() const {
 JsonReader JsonReader::at(std::string_view key) const {
   if (!value_.is_object()) fail("expected an object");
   const auto it = value_.find(std::string(key));
-  const std::string p = pointer_ + "/" + escape_token(key);
+  const std::string p = pointer_ + "/" + escape_pointer_token(key);
   if (it == value_.end()) throw FormatError(p, "missing field");
   return JsonReader(*it, p);
 }
