@@ -7,6 +7,7 @@
 #include <new>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -19,6 +20,18 @@
 
 namespace sievebench::jobs {
 namespace {
+
+// A report of the claimed job's attempt (fitting fields at their defaults).
+JobReport report(const db::ClaimedJob& job, JobOutcome outcome, std::optional<db::FailureClass> cls,
+                 std::string message) {
+  JobReport r;
+  r.job = job.id;
+  r.attempt = job.attempt;
+  r.outcome = outcome;
+  r.failure_class = cls;
+  r.message = std::move(message);
+  return r;
+}
 
 enum class StopCause { none, shutdown, timeout, lease_lost };
 
@@ -63,7 +76,7 @@ Worker::Worker(db::Connection& connection, const Clock& clock, RunFunction run, 
 
 JobReport Worker::finish_failed(const db::ClaimedJob& job, db::FailureClass cls, const std::string& message,
                                 bool retryable) {
-  JobReport rep{job.id, job.attempt, JobOutcome::failed, cls, message};
+  JobReport rep = report(job, JobOutcome::failed, cls, message);
   db::FailureReport f;
   f.failure_class = cls;
   f.message = message;
@@ -185,7 +198,7 @@ JobReport Worker::process_job(const db::ClaimedJob& job) {
   if (result.stop_reason != solver::StopReason::stopped_by_hook) cause = StopCause::none;
   switch (cause) {
     case StopCause::shutdown: {
-      JobReport rep{job.id, job.attempt, JobOutcome::released, std::nullopt, "released on shutdown"};
+      JobReport rep = report(job, JobOutcome::released, std::nullopt, "released on shutdown");
       try {
         if (!db::release(c_, job.id, job.attempt, o_.identity.worker_id, now)) rep.outcome = JobOutcome::lease_lost;
       } catch (const std::exception& e) {
@@ -201,7 +214,7 @@ JobReport Worker::process_job(const db::ClaimedJob& job) {
       return finish_failed(job, db::FailureClass::timeout, msg.str(), false);
     }
     case StopCause::lease_lost:
-      return {job.id, job.attempt, JobOutcome::lease_lost, std::nullopt, "lease lost (reclaimed or cancelled)"};
+      return report(job, JobOutcome::lease_lost, std::nullopt, "lease lost (reclaimed or cancelled)");
     case StopCause::none: break;
   }
   if (result.stop_reason == solver::StopReason::unstable) {
@@ -221,14 +234,14 @@ JobReport Worker::process_job(const db::ClaimedJob& job) {
     }
     run_id = db::complete(c_, job.id, job.attempt, o_.identity.worker_id, record, clock_.now_s());
     if (!run_id) {
-      return {job.id, job.attempt, JobOutcome::lease_lost, std::nullopt, "lease lost before the result was stored"};
+      return report(job, JobOutcome::lease_lost, std::nullopt, "lease lost before the result was stored");
     }
   } catch (const std::bad_alloc&) {
     return finish_failed(job, db::FailureClass::out_of_memory, "out of memory while storing the result", true);
   } catch (const std::exception& e) {
     return finish_failed(job, db::FailureClass::error, std::string("storing the result failed: ") + e.what(), true);
   }
-  JobReport rep{job.id, job.attempt, JobOutcome::done, std::nullopt, {}};
+  JobReport rep = report(job, JobOutcome::done, std::nullopt, {});
   if (o_.fit_after_run) fit_stored_run(job, *run_id, rep);
   return rep;
 }

@@ -9,6 +9,7 @@ add_library(sievebench_solver STATIC
   neighbor/neighbor_list.cpp
   packing_csv.cpp
   shape/mass_properties.cpp
+  shape/rotor_symmetry.cpp
   shape/shape_library.cpp
   shape/shape_properties.cpp
   shape/sieve_size.cpp

@@ -5,13 +5,18 @@
 // State: centre of mass x, velocity v, orientation q (unit quaternion, body -> world), angular
 // momentum L in the WORLD frame (conserved exactly by the free-rotation sub-steps,
 // integrate/rigid_rotation.h), and omega = Q diag(1/I) Q^T L derived from q and L.
+// Each body has the rotor symmetry of its shape (shape/rotor_symmetry.h); `by_rotor[s]` lists the
+// bodies of symmetry s in body order (kept by add and compact), so the integrators run one loop per
+// symmetry with no per-body branch.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "solver/shape/rotor_symmetry.h"
 #include "solver/types.h"
 
 namespace sievebench::solver {
@@ -26,6 +31,8 @@ struct BodyState {
   std::vector<int> id, size_class, shape, first;
   std::vector<int> deck_onsets;             // contact onsets of any member with the deck surface
   std::vector<std::uint8_t> on_deck;
+  std::vector<RotorSymmetry> rotor;
+  std::array<std::vector<int>, kRotorSymmetries> by_rotor;
   // Member offsets in the body frame per shape (class), fixed for the run.
   std::vector<std::vector<Vec3>> offsets;
 
@@ -33,7 +40,10 @@ struct BodyState {
   int members(int k) const { return static_cast<int>(offsets[shape[k]].size()); }
 
   void add(int body_id, int cls, int shape_index, int first_member, double m, const Vec3& inertia_b, double r_bound,
-           const Vec3& position, const Eigen::Quaterniond& orientation) {
+           const Vec3& position, const Eigen::Quaterniond& orientation,
+           RotorSymmetry symmetry = RotorSymmetry::asymmetric) {
+    by_rotor[static_cast<int>(symmetry)].push_back(size());
+    rotor.push_back(symmetry);
     x.push_back(position);
     v.push_back(Vec3::Zero());
     L.push_back(Vec3::Zero());
@@ -78,6 +88,9 @@ struct BodyState {
     squeeze(x), squeeze(v), squeeze(L), squeeze(omega), squeeze(force), squeeze(torque), squeeze(q), squeeze(rot);
     squeeze(inertia), squeeze(inv_inertia), squeeze(mass), squeeze(inv_mass), squeeze(bound_radius);
     squeeze(id), squeeze(size_class), squeeze(shape), squeeze(first), squeeze(deck_onsets), squeeze(on_deck);
+    squeeze(rotor);
+    for (auto& group : by_rotor) group.clear();
+    for (int k = 0; k < size(); ++k) by_rotor[static_cast<int>(rotor[k])].push_back(k);
     int next = n_free;
     for (int k = 0; k < size(); ++k) {
       first[k] = next;

@@ -83,7 +83,7 @@ Engine::Engine(const Scene& scene, const std::vector<PlacedParticle>& particles)
     const double mass = material_.class_mass_kg[p.size_class];
     const Vec3 centre(p.x_m, p.y_m, p.z_m);
     bodies_.add(p.id, p.size_class, p.size_class, state_.size(), mass, sp.principal_inertia_kg_m2, sp.bounding_radius_m,
-                centre, Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz));
+                centre, Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz), sp.rotor);
     const Eigen::Matrix3d rot = bodies_.q[b].toRotationMatrix();
     for (size_t k = 0; k < sp.offset_m.size(); ++k)
       state_.add_member(p.id, p.size_class, b, sp.radius_m[k], mass, centre + rot * sp.offset_m[k]);

@@ -1,8 +1,11 @@
 // ParticleState: the spheres still in the simulation, struct of arrays (deck-at-rest frame, SI).
 // Free spheres come first (indices [0, n_free)), then the member spheres of the clumps, grouped by
 // body in body order (bodies.h); compaction keeps that layout. A member's x, v, omega are set from
-// its body each step (v = V + omega x r, omega = body omega); its mass is the BODY mass (the wall
-// m_eff of its contacts) and inv_mass = inv_inertia = 0 (the sphere integrator must not move it).
+// its body for every force evaluation (v = V + omega x r, omega = body omega); between the second
+// half-step and the next force evaluation the body's V and omega are the current ones (velocity
+// Verlet does not update members it would overwrite before any use: read member velocities as
+// V + omega x (x_i - X), as the solver's frames do). A member's mass is the BODY mass (the wall m_eff
+// of its contacts) and inv_mass = inv_inertia = 0 (the sphere integrator must not move it).
 #pragma once
 
 #include <array>

@@ -33,25 +33,29 @@ ResidualSample sample(const Engine& engine, const std::vector<ClassSummary>& cla
   return s;
 }
 
-Frame frame(const Engine& engine, double t_s) {
+}  // namespace
+
+Frame capture_frame(const Engine& engine, double t_s) {
   Frame f;
   f.t_s = t_s;
   const auto& p = engine.state();
   f.id = p.id;
   f.size_class = p.size_class;
   f.radius_m = p.radius;
+  const BodyState& b = engine.bodies();
   for (int i = 0; i < p.size(); ++i) {
     f.x_m.push_back(p.x[i].x());
     f.y_m.push_back(p.x[i].y());
     f.z_m.push_back(p.x[i].z());
-    f.vx_m_s.push_back(p.v[i].x());
-    f.vy_m_s.push_back(p.v[i].y());
-    f.vz_m_s.push_back(p.v[i].z());
+    // Clump members move with their body: v_i = V + w x (x_i - X) (particles.h).
+    const int k = p.body[i];
+    const Vec3 v = k < 0 ? p.v[i] : Vec3(b.v[k] + b.omega[k].cross(p.x[i] - b.x[k]));
+    f.vx_m_s.push_back(v.x());
+    f.vy_m_s.push_back(v.y());
+    f.vz_m_s.push_back(v.z());
   }
   return f;
 }
-
-}  // namespace
 
 RunResult run(const Scene& scene, const RunHooks& hooks) {
   if (auto problems = validate(scene); !problems.empty()) throw SceneError(std::move(problems));
@@ -126,7 +130,7 @@ RunResult run(const Scene& scene, const RunHooks& hooks) {
   const bool vibrate = !stopped && !engine.instability();
   if (vibrate) {
     result.samples.push_back(sample(engine, result.classes, 0.0));
-    if (hooks.on_frame) hooks.on_frame(frame(engine, 0.0));
+    if (hooks.on_frame) hooks.on_frame(capture_frame(engine, 0.0));
   }
   const Stopwatch vib;
   for (std::int64_t s = 1; vibrate && s <= n_vibrate; ++s) {
@@ -141,7 +145,7 @@ RunResult run(const Scene& scene, const RunHooks& hooks) {
     if (engine.instability()) break;
     if (s % n_out == 0) {
       result.samples.push_back(sample(engine, result.classes, t));
-      if (hooks.on_frame) hooks.on_frame(frame(engine, t));
+      if (hooks.on_frame) hooks.on_frame(capture_frame(engine, t));
     }
     progress(Phase::vibrate, scene.run.simulated_time_s);
     if (stopped) break;

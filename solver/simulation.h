@@ -65,6 +65,12 @@ struct RunHooks {
   std::function<void(const Frame&)> on_frame;
 };
 
+class Engine;
+
+// The frame of the engine's current state at time t_s (what on_frame receives). Clump members get
+// their body's velocity field, v_i = V + w x (x_i - X).
+Frame capture_frame(const Engine& engine, double t_s);
+
 // Runs settle + vibration. Throws SceneError if validate() finds problems; otherwise never throws
 // for physical reasons: blow-ups end with StopReason::unstable and an Instability record.
 RunResult run(const Scene& scene, const RunHooks& hooks = {});

@@ -26,8 +26,10 @@ struct CoulombSpring {
   double mu = 0.0;   // Coulomb coefficient, >= 0
 };
 
-inline Vec3 tangential_force(const CoulombSpring& law, const Vec3& n, const Vec3& v_t, double dt, double fn_abs,
-                             Vec3& xi) {
+// Always inlined into contact_force (contact_law.h): GCC's unit-growth limit otherwise leaves it a
+// call per touching contact in the engine's contact loops.
+[[gnu::always_inline]] inline Vec3 tangential_force(const CoulombSpring& law, const Vec3& n, const Vec3& v_t, double dt,
+                                                    double fn_abs, Vec3& xi) {
   xi += dt * v_t;
   xi -= xi.dot(n) * n;
   Vec3 ft = -law.k_t * xi;

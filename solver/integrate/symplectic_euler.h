@@ -8,7 +8,7 @@
 // v_n = -g t_n exactly, z_n = z_0 - g t_n^2/2 - g t_n dt/2.
 // Rigid clumps: V += dt F/m;  X += dt V;  L += dt T;  q <- free rotation over dt with the new L
 // (rigid_rotation.h: symplectic splitting, L conserved exactly without torque, bounded O(dt^2)
-// energy error); members from the new pose and velocities.
+// energy error; exact flow for symmetric and spherical tops); members from the new pose and velocities.
 #pragma once
 
 #include "solver/integrate/rigid_rotation.h"
@@ -42,7 +42,7 @@ inline double first_half(const SymplecticEuler&, BodyState& b, ParticleState& p,
     b.v[k] += (dt * b.inv_mass[k]) * b.force[k];
     b.x[k] += dt * b.v[k];
     b.L[k] += dt * b.torque[k];
-    free_rotation(b.q[k], b.rot[k], b.L[k], b.inv_inertia[k], dt);
+    free_rotation(b.q[k], b.rot[k], b.L[k], b.inv_inertia[k], dt, b.rotor[k]);
     const double d2 = refresh_body(b, k, p, true);
     max_d2 = d2 > max_d2 ? d2 : max_d2;
   }

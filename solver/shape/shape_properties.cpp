@@ -23,6 +23,7 @@ struct RawTemplate {
   Vec3 moments = Vec3::Zero();
   double sieve = 0.0;
   double relative_error = 0.0;
+  RotorSymmetry rotor = RotorSymmetry::asymmetric;
 };
 
 std::vector<double> signature(const ShapeSpec& shape) {
@@ -43,6 +44,7 @@ std::shared_ptr<const RawTemplate> build(const ShapeSpec& shape) {
   t->volume = mp.volume;
   t->moments = mp.principal_moments;
   t->relative_error = mp.relative_error;
+  t->rotor = classify_rotor(t->moments, mp.relative_error);
   for (const auto& m : raw) t->members.push_back({mp.principal_axes.transpose() * (m.centre - mp.centroid), m.radius});
   t->sieve = sieve_size(t->members).diameter;
   return t;
@@ -98,6 +100,7 @@ ShapeProperties shape_properties(const ShapeSpec& shape, double diameter_m, doub
   p.min_member_diameter_m = 2.0 * r_min;
   p.min_member_mass_kg = sphere_mass(2.0 * r_min, density_kg_m3);
   p.mass_relative_error = t->relative_error;
+  p.rotor = t->rotor;
   return p;
 }
 

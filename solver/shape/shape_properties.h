@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "solver/scene.h"
+#include "solver/shape/rotor_symmetry.h"
 #include "solver/types.h"
 
 namespace sievebench::solver {
@@ -23,6 +24,8 @@ struct ShapeProperties {
   double volume_m3 = 0.0;
   double mass_kg = 0.0;
   Vec3 principal_inertia_kg_m2 = Vec3::Zero();  // ascending; body axes = principal axes
+  // Symmetry of the principal moments (rotor_symmetry.h; equal moments symmetrised); spheres: spherical.
+  RotorSymmetry rotor = RotorSymmetry::spherical;
   double sieve_diameter_m = 0.0;       // = class diameter_m by construction
   double volume_equivalent_diameter_m = 0.0;    // (6 V / pi)^(1/3)
   double bounding_radius_m = 0.0;      // max |offset| + radius

@@ -141,7 +141,9 @@ TEST(LiggghtsExport, RoundHolesArePolygonsWithExactPolygonArea) {
     const double r = 0.002, polygon = n * r * r * std::tan(kPi / n);
     const double open = d.length_m * d.width_m - top.signed_area;
     EXPECT_NEAR(open, 56 * polygon, 1e-15);
-    if (n == 48) EXPECT_NEAR(open / (56 * kPi * r * r), 1.0014, 1e-4);  // N tan(pi/N)/pi - 1 = 0.143 %
+    if (n == 48) {
+      EXPECT_NEAR(open / (56 * kPi * r * r), 1.0014, 1e-4);  // N tan(pi/N)/pi - 1 = 0.143 %
+    }
     // The hole walls stay at distance >= r from the hole axis (largest passing sphere = aperture):
     // no top-face vertex lies inside the apothem circle of any hole.
     double min_dist = 1.0;

@@ -1,6 +1,7 @@
 // Torque-free rigid clumps (screening-models.md §4.5, §6.1.8): energy and angular momentum of an
-// asymmetric body over many rotation periods, the symmetric top's precession rate, and the
-// intermediate-axis instability. Gravity off, the body far from every wall.
+// asymmetric body over many rotation periods, the symmetric top's precession rate, the exact motion
+// of symmetric and spherical tops, and the intermediate-axis instability. Gravity off, the body far
+// from every wall.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -92,9 +93,45 @@ TEST(VerificationRigidBody, SymmetricTopPrecessesAtEulerRate) {
   const double turned = std::atan2(w0.y() * w1.z() - w0.z() * w1.y(), w0.y() * w1.y() + w0.z() * w1.z());
   // Sense: in the body frame the transverse part turns by -Omega about axis 1 (w' = w x (I-1 ...)).
   EXPECT_NEAR(std::abs(turned), std::abs(omega_p) * steps * e.dt(), 1e-3);
-  // w1 is conserved by Euler's equations for a symmetric top; the splitting keeps it to
-  // O((w dt)^2) = 4e-6 relative (bounded).
+  // w1 is conserved by Euler's equations for a symmetric top; the exact top flow keeps it to
+  // round-off (the splitting would keep it to O((w dt)^2) = 4e-6 relative; bound kept at that).
   EXPECT_NEAR(w1.x(), w0.x(), 4e-6 * w0.norm());
+}
+
+// Symmetric (rod: prolate) and spherical (tetrahedron) tops through the engine over 100 rotation
+// periods (~31 400 steps): classified as such, kinetic energy and world L conserved to round-off
+// (1e-12 relative; the exact flow has no splitting error, only ~1e-16 per step), and the
+// orientation is the closed-form motion Q(t) = R_L(|L| t / I_p) Q0 R_u((1/I_u - 1/I_p) pi_u t) to
+// 1e-9 rad (round-off of 31 400 quaternion products and of the renormalisation).
+void expect_exact_top(const ShapeSpec& shape, RotorSymmetry symmetry) {
+  double period = 0.0;
+  Engine e = spinning(shape, Vec3(0.6, 0.5, 0.62), &period);
+  const auto& b = e.bodies();
+  ASSERT_EQ(b.rotor[0], symmetry);
+  const double ke0 = e.kinetic_energy();
+  const Vec3 l0 = b.L[0];
+  const Eigen::Quaterniond q0 = b.q[0];
+  const int steps = static_cast<int>(100.0 * period / e.dt());
+  double worst = 0.0;
+  for (int k = 0; k < steps; ++k) {
+    e.step();
+    worst = std::max(worst, std::abs(e.kinetic_energy() / ke0 - 1.0));
+  }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_NEAR((b.L[0] - l0).norm() / l0.norm(), 0.0, 1e-12);
+  const Vec3 s = b.inv_inertia[0];
+  const int u = symmetry == RotorSymmetry::oblate ? 2 : 0, pair = u == 0 ? 1 : 0;
+  const double t = steps * e.dt(), pi_u = (q0 * Vec3::Unit(u)).dot(l0);
+  const Eigen::Quaterniond world(Eigen::AngleAxisd(s[pair] * l0.norm() * t, l0.normalized()));
+  const Eigen::Quaterniond body(Eigen::AngleAxisd((s[u] - s[pair]) * pi_u * t, Vec3::Unit(u)));
+  EXPECT_NEAR(b.q[0].angularDistance(world * q0 * body), 0.0, 1e-9);
+  EXPECT_FALSE(e.instability());
+}
+
+TEST(VerificationRigidBody, SymmetricTopMovesExactly) { expect_exact_top(top(), RotorSymmetry::prolate); }
+
+TEST(VerificationRigidBody, SphericalTopMovesExactly) {
+  expect_exact_top(TetrahedronShape{}, RotorSymmetry::spherical);
 }
 
 // Spin about principal axis k with a 1e-3 perturbation on the other two, for 40 periods. About the
