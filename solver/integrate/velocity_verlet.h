@@ -95,7 +95,10 @@ template <RotorSymmetry S>
 double pose_group(BodyState& b, ParticleState& p) {
   double max_d2 = 0.0;
   for (const int k : b.by_rotor[static_cast<int>(S)]) {
-    const Eigen::Quaterniond q = b.q[k].normalized();
+    // Renormalisation: the step's rotations are unit quaternions to round-off, so |q|^2 = 1 + e with
+    // |e| ~ 1e-16, and q (3 - |q|^2)/2 has |q|^2 = 1 - 3 e^2/4 + O(e^3): unit to round-off without
+    // the square root and division of normalize() (engine prepare() normalises exactly first).
+    const Eigen::Quaterniond q(b.q[k].coeffs() * (0.5 * (3.0 - b.q[k].squaredNorm())));
     b.q[k] = q;
     const Eigen::Matrix3d R = q.toRotationMatrix();
     b.rot[k] = R;
