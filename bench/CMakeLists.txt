@@ -17,6 +17,7 @@ add_executable(g1_bench g1_bench.cpp)
 target_link_libraries(g1_bench PRIVATE sievebench_bench_scenes sievebench_warnings)
 add_subdirectory(service)
 add_subdirectory(integrators)
+add_subdirectory(clumps)
 
 add_executable(g2_bench g2_bench.cpp)
 target_link_libraries(g2_bench PRIVATE sievebench_bench_scenes sievebench_warnings)

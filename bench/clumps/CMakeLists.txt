@@ -1,0 +1,2 @@
+add_executable(body_kernel_bench body_kernel_bench.cpp)
+target_link_libraries(body_kernel_bench PRIVATE sievebench_bench_scenes sievebench_warnings)
