@@ -35,20 +35,13 @@
 #include "jobs/example_scene.h"
 #include "jobs/submit.h"
 #include "jobs/worker.h"
+#include "tests/support/class_summary.h"
 
 namespace sb = sievebench;
 
 namespace {
 
-sb::solver::ClassSummary sphere_class(const std::string& name, double d_m, double m_kg, int n, double m0_kg) {
-  sb::solver::ClassSummary c;
-  c.name = name;
-  c.diameter_m = c.sieve_diameter_m = c.volume_equivalent_diameter_m = d_m;
-  c.particle_mass_kg = m_kg;
-  c.initial_count = n;
-  c.initial_mass_kg = m0_kg;
-  return c;
-}
+using sb::testing::sphere_class;
 
 using SteadyClock = std::chrono::steady_clock;
 

@@ -5,19 +5,12 @@
 #include <nlohmann/json.hpp>
 
 #include "sievebench/version.h"
+#include "tests/support/class_summary.h"
 
 namespace sievebench::jobs {
 namespace {
 
-solver::ClassSummary sphere_class(const std::string& name, double d_m, double m_kg, int n, double m0_kg) {
-  solver::ClassSummary c;
-  c.name = name;
-  c.diameter_m = c.sieve_diameter_m = c.volume_equivalent_diameter_m = d_m;
-  c.particle_mass_kg = m_kg;
-  c.initial_count = n;
-  c.initial_mass_kg = m0_kg;
-  return c;
-}
+using sievebench::testing::sphere_class;
 
 solver::RunResult two_class_result() {
   solver::RunResult r;

@@ -14,6 +14,7 @@
 #include "jobs/example_scene.h"
 #include "jobs/scene_json.h"
 #include "tests/db/temp_db.h"
+#include "tests/support/class_summary.h"
 
 namespace sievebench::jobs {
 namespace {
@@ -22,15 +23,7 @@ using db::testing::TempDb;
 
 constexpr double kLease_s = 30.0;
 
-solver::ClassSummary sphere_class(const std::string& name, double d_m, double m_kg, int n, double m0_kg) {
-  solver::ClassSummary c;
-  c.name = name;
-  c.diameter_m = c.sieve_diameter_m = c.volume_equivalent_diameter_m = d_m;
-  c.particle_mass_kg = m_kg;
-  c.initial_count = n;
-  c.initial_mass_kg = m0_kg;
-  return c;
-}
+using sievebench::testing::sphere_class;
 
 solver::RunResult result_for(const solver::Scene& scene) {
   solver::RunResult r;

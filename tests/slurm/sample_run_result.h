@@ -7,25 +7,16 @@
 #include <string>
 
 #include "solver/result.h"
+#include "tests/support/class_summary.h"
 
 namespace sievebench::jobs::slurm::testing {
 
-// A sphere class (sieve and volume-equivalent diameter = diameter, one member sphere).
-inline solver::ClassSummary class_summary(const std::string& name, double diameter_m, double particle_mass_kg,
-                                          int initial_count, double initial_mass_kg) {
-  solver::ClassSummary c;
-  c.name = name;
-  c.diameter_m = c.sieve_diameter_m = c.volume_equivalent_diameter_m = diameter_m;
-  c.particle_mass_kg = particle_mass_kg;
-  c.initial_count = initial_count;
-  c.initial_mass_kg = initial_mass_kg;
-  return c;
-}
+using sievebench::testing::sphere_class;
 
 inline solver::RunResult sample_run_result() {
   solver::RunResult r;
-  r.classes = {class_summary("fines", 0.1e-3 / 3.0, 1.234567890123456e-9, 1200, 1200 * 1.234567890123456e-9),
-               class_summary("oversize", 2.0e-3, std::nextafter(4.0e-6, 1.0), 7, 2.8e-5)};
+  r.classes = {sphere_class("fines", 0.1e-3 / 3.0, 1.234567890123456e-9, 1200, 1200 * 1.234567890123456e-9),
+               sphere_class("oversize", 2.0e-3, std::nextafter(4.0e-6, 1.0), 7, 2.8e-5)};
   r.classes[1].volume_equivalent_diameter_m = 2.0e-3 * std::cbrt(0.5);  // a clump: differs from the sieve size
   r.classes[1].member_spheres = 3;
   for (int i = 0; i < 5; ++i) {

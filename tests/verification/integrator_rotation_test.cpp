@@ -16,22 +16,9 @@ UserClumpShape asymmetric() {
   return {{{2.0, 0.0, 0.0, 1.0}, {-2.0, 0.0, 0.0, 1.0}, {0.0, 1.0, 0.0, 0.8}, {0.0, -1.0, 0.0, 0.8}}};
 }
 
-// One clump (sieve diameter 6 mm) at |w| = 50 rad/s with |w| dt = w_dt.
+// One asymmetric clump at |w| = 50 rad/s with |w| dt = w_dt (clump_rig.h).
 Engine spinning(IntegratorKind kind, const Vec3& w_body, double w_dt, double* period_s) {
-  Scene s = testing::blank_deck_scene(0.5, 0.5, 0.0);
-  s.run.integrator = kind;
-  testing::use_shape(s, asymmetric(), 6.0e-3);
-  const double w = 50.0;
-  s.run.time_step = FixedTimeStep{w_dt / w};
-  s.run.output_interval_s = 1.0;
-  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Vec3(1, 1, 0).normalized()));
-  testing::use_packing(s, {testing::placed(1, 0, 6.0e-3, Vec3(0.0, 0.0, 0.1), q)});
-  s.deck.side_wall_height_m = 0.2;
-  Engine e(s, initial_particles(s));
-  e.bodies().set_omega(0, e.bodies().q[0] * (w * w_body.normalized()));
-  e.prepare();
-  *period_s = 2.0 * M_PI / w;
-  return e;
+  return testing::spinning_clump(asymmetric(), kind, w_body, w_dt, period_s);
 }
 
 struct Conservation {

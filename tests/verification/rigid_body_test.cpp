@@ -19,27 +19,9 @@ UserClumpShape asymmetric() {
 // Symmetric top: a dumbbell-like rod of three members on x (I1 < I2 = I3).
 UserClumpShape top() { return {{{-1.0, 0.0, 0.0, 0.5}, {0.0, 0.0, 0.0, 0.5}, {1.0, 0.0, 0.0, 0.5}}}; }
 
-struct Spin {
-  Engine engine;
-  double period_s;
-};
-
-// Engine with one clump (sieve diameter 6 mm) at the box centre, body-frame angular velocity w_b
-// (scaled so that |w| = 50 rad/s), dt such that |w| dt = 0.002 rad.
+// One clump, velocity Verlet, |w| = 50 rad/s, |w| dt = 0.002 rad (clump_rig.h).
 Engine spinning(const ShapeSpec& shape, const Vec3& w_body, double* period_s) {
-  Scene s = testing::blank_deck_scene(0.5, 0.5, 0.0);
-  testing::use_shape(s, shape, 6.0e-3);
-  const double w = 50.0;
-  s.run.time_step = FixedTimeStep{0.002 / w};
-  s.run.output_interval_s = 1.0;
-  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.3, Vec3(1, 1, 0).normalized()));
-  testing::use_packing(s, {testing::placed(1, 0, 6.0e-3, Vec3(0.0, 0.0, 0.1), q)});
-  s.deck.side_wall_height_m = 0.2;
-  Engine e(s, initial_particles(s));
-  e.bodies().set_omega(0, e.bodies().q[0] * (w * w_body.normalized()));
-  e.prepare();
-  *period_s = 2.0 * M_PI / w;
-  return e;
+  return testing::spinning_clump(shape, IntegratorKind::velocity_verlet, w_body, 0.002, period_s);
 }
 
 // Asymmetric body spinning about a generic axis: over 100 rotation periods (~31 400 steps) the
