@@ -58,6 +58,7 @@ nlohmann::json detail_json(const db::JobDetail& d) {
                   {"stop_reason", d.run->stop_reason}, {"git_hash", d.run->git_hash},
                   {"wall_time_s", d.run->wall_time_s}, {"n_steps", d.run->n_steps},
                   {"n_fits", d.run->n_fits}};
+    if (!d.run->resolution_json.empty()) out["run"]["resolution"] = nlohmann::json::parse(d.run->resolution_json);
   } else {
     out["run"] = nullptr;
   }
@@ -104,7 +105,16 @@ Action setup_show(CLI::App& app) {
     }
     std::cout << "\nattempts:\n";
     print_table(attempts, Format::table, std::cout);
-    std::cout << "\nrun: " << (d->run ? j["run"].dump() : "none") << "\n";
+    nlohmann::json run = j["run"];
+    const nlohmann::json resolution = run.is_object() && run.contains("resolution") ? run["resolution"] : nlohmann::json();
+    if (run.is_object()) run.erase("resolution");
+    std::cout << "\nrun: " << (d->run ? run.dump() : "none") << "\n";
+    if (resolution.is_object()) {
+      // The automatic resolution (jobs/auto_resolution.h): the chosen setting and why.
+      std::cout << "resolution: auto (" << resolution.value("source", "?") << ") setting "
+                << resolution.value("setting", nlohmann::json::object()).dump() << "\n  "
+                << resolution.value("reason", "") << "\n";
+    }
     return kExitOk;
   };
 }

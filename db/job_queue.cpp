@@ -401,7 +401,8 @@ std::optional<JobDetail> job_detail(Connection& c, JobId job) {
   {
     auto s = c.cached(
         "SELECT r.id, r.attempt, r.stop_reason, r.git_hash, r.wall_time_s, r.n_steps,"
-        " (SELECT count(*) FROM fits f WHERE f.run_id = r.id) FROM runs r WHERE r.job_id = ?1");
+        " (SELECT count(*) FROM fits f WHERE f.run_id = r.id), json_extract(r.diagnostics_json, '$.resolution')"
+        " FROM runs r WHERE r.job_id = ?1");
     s->bind(1, job.value);
     if (s->step()) {
       RunSummary r;
@@ -412,6 +413,7 @@ std::optional<JobDetail> job_detail(Connection& c, JobId job) {
       r.wall_time_s = s->column_double(4);
       r.n_steps = s->column_int64(5);
       r.n_fits = s->column_int64(6);
+      if (!s->is_null(7)) r.resolution_json = s->column_text(7);
       d.run = r;
     }
   }

@@ -273,6 +273,8 @@ struct RunSummary {
   double wall_time_s = 0.0;
   std::int64_t n_steps = 0;
   std::int64_t n_fits = 0;
+  // runs.diagnostics_json -> resolution (JSON text) of an automatically resolved run, "" otherwise.
+  std::string resolution_json;
 };
 
 struct JobDetail {

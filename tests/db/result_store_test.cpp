@@ -60,6 +60,18 @@ TEST_F(DbResultStore, CompleteStoresEverything) {
   ASSERT_TRUE(d->run);
   EXPECT_EQ(d->run->id, *id);
   EXPECT_EQ(d->run->n_steps, 1000);
+  EXPECT_EQ(d->run->resolution_json, "");  // diagnostics without an automatic resolution
+}
+
+// The job detail carries diagnostics_json.resolution of an automatically resolved run as JSON text
+// (what `sievebench show` prints).
+TEST_F(DbResultStore, JobDetailCarriesTheAutomaticResolution) {
+  RunRecord r = make_run(5, 3);
+  r.diagnostics_json = R"({"resolution":{"mode":"auto","source":"pilot","setting":{"/run/x":2}},"other":1})";
+  ASSERT_TRUE(complete(c(), job_.id, job_.attempt, "w", r, 3.0));
+  const auto d = job_detail(c(), job_.id);
+  ASSERT_TRUE(d && d->run);
+  EXPECT_EQ(d->run->resolution_json, R"({"mode":"auto","source":"pilot","setting":{"/run/x":2}})");
 }
 
 TEST_F(DbResultStore, FenceFailureStoresNothing) {

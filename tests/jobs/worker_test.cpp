@@ -380,6 +380,11 @@ TEST_F(Fixture, AutoResolutionIsChosenOnceRecordedAndReusedForTheSameFamily) {
   EXPECT_EQ(first["resolution"]["setting"]["/material/particle_particle/normal_stiffness_n_per_m"], 2500.0);
   EXPECT_EQ(second["resolution"]["pilot_runs"], 0);
   EXPECT_NE(second["resolution"]["reason"].get<std::string>().find("reused"), std::string::npos);
+  // The job detail (`sievebench show`) carries the same resolution record.
+  const db::QueryResult jobs = db::query_read_only(ro, "SELECT job_id FROM runs ORDER BY id");
+  const db::JobDetail d = detail(db::JobId{std::get<std::int64_t>(jobs.rows[0][0])});
+  ASSERT_TRUE(d.run);
+  EXPECT_EQ(nlohmann::json::parse(d.run->resolution_json), first["resolution"]);
 }
 
 }  // namespace

@@ -82,7 +82,7 @@ TEST(SlurmRunResultJson, ExactRoundTripThroughText) {
 TEST(SlurmRunResultJson, RandomDoublesRoundTripBitExactly) {
   std::mt19937_64 rng(20240513);
   solver::RunResult r;
-  r.classes = {slurm::testing::class_summary("a", 1e-3, 1e-6, 1, 1e-6)};
+  r.classes = {slurm::testing::sphere_class("a", 1e-3, 1e-6, 1, 1e-6)};
   for (int i = 0; i < 2000; ++i) {
     double v = std::bit_cast<double>(rng());
     if (!std::isfinite(v)) v = -0.0;

@@ -71,7 +71,7 @@ class FakeSlurm final : public SlurmClient {
 
 solver::RunResult small_result(double scale) {
   solver::RunResult r;
-  r.classes = {testing::class_summary("fines", 0.003, 3.5e-5, 10, 3.5e-4)};
+  r.classes = {testing::sphere_class("fines", 0.003, 3.5e-5, 10, 3.5e-4)};
   for (int i = 0; i < 4; ++i) {
     solver::ResidualSample s;
     s.t_s = 0.1 * i;
