@@ -36,6 +36,7 @@ struct ChartOptions {
   std::int64_t job = 0;
   std::string sweep, csv, by, x_axis, y_axis;
   std::string error_label = "error";
+  bool log_error = false;
   std::optional<double> tolerance;
   std::vector<std::string> reference;
   jobs::RankScope scope = jobs::RankScope::all;
@@ -99,9 +100,12 @@ jobs::Chart pareto(const ChartOptions& o) {
     jobs::ParetoChartInput p = jobs::pareto_input_from_csv(text.str(), o.csv);
     p.tolerance = o.tolerance;
     p.error_label = o.error_label;
+    p.log_error = o.log_error;
     return jobs::pareto_chart(p);
   }
-  return jobs::pareto_chart(jobs::pareto_input(load(o)));
+  jobs::ParetoChartInput p = jobs::pareto_input(load(o));
+  p.log_error = o.log_error;
+  return jobs::pareto_chart(p);
 }
 
 // Prints what was written; the gnuplot-missing message goes to stderr (exit code stays 0).
@@ -156,6 +160,7 @@ Action setup_chart(CLI::App& app) {
                       "instead of a study: a CSV with columns label,cost_cpu_s,error[,group] (e.g. benchmark output)");
   sweep_opt->excludes(csv_opt);
   par->add_option("--error-label", o->error_label, "y axis label for --csv (default: error)");
+  par->add_flag("--log-error", o->log_error, "log scale on the error axis (errors <= 0 are listed, not plotted)");
   add_study_options(*par, *o);
   add_out_option(*par, o->out);
 

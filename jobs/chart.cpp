@@ -343,6 +343,8 @@ Chart pareto_chart(const ParetoChartInput& in) {
     if (!(std::isfinite(q.cost_cpu_s) && q.cost_cpu_s > 0.0 && std::isfinite(q.error))) {
       c.notes.push_back("not plotted: " + q.label + (q.verdict.empty() ? "" : " (" + q.verdict + ")") +
                         ": no finite cost > 0 and error");
+    } else if (in.log_error && !(q.error > 0.0)) {
+      c.notes.push_back("not plotted: " + q.label + ": error " + general(q.error, 6) + " <= 0 on the log error axis");
     }
   }
   c.width_px = 1000;
@@ -356,8 +358,18 @@ Chart pareto_chart(const ParetoChartInput& in) {
   }
   if (!(y_hi > y_lo)) y_hi = y_lo + 1.0;
   const double pad = 0.08 * (y_hi - y_lo);
+  // Log axis: the positive errors (and tolerance) span [lo_pos, hi_pos].
+  double lo_pos = in.tolerance && *in.tolerance > 0.0 ? *in.tolerance : std::numeric_limits<double>::infinity();
+  double hi_pos = in.tolerance && *in.tolerance > 0.0 ? *in.tolerance : 0.0;
+  for (const ParetoPoint& q : in.points) {
+    if (!(std::isfinite(q.error) && q.error > 0.0)) continue;
+    lo_pos = std::min(lo_pos, q.error);
+    hi_pos = std::max(hi_pos, q.error);
+  }
+  if (!(hi_pos > 0.0)) lo_pos = 0.1, hi_pos = 1.0;
   const std::string err = in.error_column;
-  const std::string placeable = "column('cost_cpu_s') > 0";
+  const std::string placeable =
+      in.log_error ? "column('cost_cpu_s') > 0 && column(" + sq(err) + ") > 0" : "column('cost_cpu_s') > 0";
   std::ostringstream p;
   p << "set title " << gnuplot_string(c.title) << " font ',12'\n"
     << "set xlabel \"cost: median CPU time per run [s] (log scale)\"\n"
@@ -365,8 +377,13 @@ Chart pareto_chart(const ParetoChartInput& in) {
     << "set logscale x\n"
     << "set grid\n"
     << "set key outside right top box\n"
-    << "set offsets graph 0.05, graph 0.3, 0, 0\n"
-    << "set yrange [" << general(y_lo < 0.0 ? y_lo - pad : 0.0, 6) << ":" << general(y_hi + pad, 6) << "]\n";
+    << "set offsets graph 0.05, graph 0.3, 0, 0\n";
+  if (in.log_error) {
+    p << "set logscale y\n"
+      << "set yrange [" << general(0.5 * lo_pos, 6) << ":" << general(2.0 * hi_pos, 6) << "]\n";
+  } else {
+    p << "set yrange [" << general(y_lo < 0.0 ? y_lo - pad : 0.0, 6) << ":" << general(y_hi + pad, 6) << "]\n";
+  }
   if (in.tolerance) {
     p << "set arrow 1 from graph 0, first " << num(*in.tolerance) << " to graph 1, first " << num(*in.tolerance)
       << " nohead dt 2 lw 1.5 lc rgb '#CC0000' front\n";

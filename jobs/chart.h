@@ -7,7 +7,7 @@
 //   residual   one run: remaining mass fraction R(t) of each fitted curve scope (each passing size
 //              class, the whole undersize) as points, with every stored fit's model curve.
 //   ranking    heatmap models x values of one swept parameter; cell = mean AICc rank (1 = best).
-//   pareto     accuracy (error, linear y) against cost (CPU s, log x) per setting, Pareto front
+//   pareto     accuracy (error, linear or log y) against cost (CPU s, log x) per setting, Pareto front
 //              connected, optional tolerance line.
 //   stability  map over two swept axes, each cell coloured by its study verdict.
 //
@@ -117,6 +117,10 @@ struct ParetoChartInput {
   std::string error_column = "error";  // CSV column name of the error (unit suffix if it has one)
   std::string error_label = "error";   // y axis label
   std::optional<double> tolerance;     // drawn as a horizontal line
+  // Log error axis (errors spanning decades, e.g. restitution errors of schemes of different order):
+  // errors <= 0 cannot be placed and are listed in the notes; y from a factor 2 below the smallest
+  // positive error (or tolerance) to a factor 2 above the largest.
+  bool log_error = false;
   std::vector<ParetoPoint> points;
 };
 

@@ -157,6 +157,29 @@ TEST(ChartPareto, CsvMarksThePointsAsPassedFrontFirstAndScriptHasSeries) {
   EXPECT_TRUE(contains(c.plot, "'pareto_s.csv'"));
 }
 
+// Log error axis: logscale y, range a factor 2 around the positive errors and the tolerance
+// (0.001 .. 0.1 -> [0.0005:0.2]), points with error <= 0 filtered out of every series and named in
+// the notes; the linear default has no logscale y.
+TEST(ChartPareto, LogErrorAxisPlacesOnlyPositiveErrors) {
+  ParetoChartInput in;
+  in.stem = "pareto_log";
+  in.title = "restitution error vs cost";
+  in.tolerance = 0.005;
+  in.log_error = true;
+  in.points = {point("exact", 4, 0.0, "a"), point("vv", 1, 0.04, "a"), point("ext", 1.1, 0.001, "a"),
+               point("euler", 0.9, 0.1, "b")};
+  const Chart c = pareto_chart(in);
+  EXPECT_TRUE(contains(c.plot, "set logscale y"));
+  EXPECT_TRUE(contains(c.plot, "set yrange [0.0005:0.2]"));
+  EXPECT_TRUE(contains(c.plot, "column('cost_cpu_s') > 0 && column('error') > 0"));
+  ASSERT_EQ(c.notes.size(), 1u);
+  EXPECT_TRUE(contains(c.notes[0], "exact: error 0 <= 0 on the log error axis"));
+  in.log_error = false;
+  const Chart linear = pareto_chart(in);
+  EXPECT_FALSE(contains(linear.plot, "set logscale y"));
+  EXPECT_TRUE(linear.notes.empty());
+}
+
 TEST(ChartPareto, GroupsLoseCommasAndMultiLineTitlesStayComments) {
   ParetoChartInput in;
   in.stem = "p";
