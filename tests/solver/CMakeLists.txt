@@ -8,6 +8,7 @@ sievebench_add_test(solver_validate_test LABELS unit SOURCES validate_test.cpp L
 sievebench_add_test(solver_insertion_test LABELS unit SOURCES insertion_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_engine_test LABELS unit SOURCES engine_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_mass_properties_test LABELS unit SOURCES mass_properties_test.cpp LIBS sievebench::solver)
+sievebench_add_test(solver_bodies_test LABELS unit SOURCES bodies_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_simulation_test LABELS unit SOURCES simulation_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_rigid_rotation_test LABELS unit SOURCES rigid_rotation_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_rotor_symmetry_test LABELS unit SOURCES rotor_symmetry_test.cpp LIBS sievebench::solver)
