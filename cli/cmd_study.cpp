@@ -40,7 +40,8 @@ Table study_table(const jobs::Study& s) {
   Table t;
   t.columns = s.axes;
   for (const char* c : {"n_runs", "n_done", "n_unstable", "n_failed", "dt_s", "median_cpu_s", "median_wall_s",
-                        "median_particle_steps", "median_particle_steps_per_s", "max_abs_delta_r", "t50_rel_err",
+                        "median_particle_steps", "median_particle_steps_per_s", "median_sphere_steps",
+                        "max_abs_delta_r", "t50_rel_err",
                         "t90_rel_err", "verdict", "pareto"}) {
     t.columns.emplace_back(c);
   }
@@ -55,7 +56,7 @@ Table study_table(const jobs::Study& s) {
     }
     for (int n : {x.n_runs, x.n_done, x.n_unstable, x.n_failed}) row.emplace_back(static_cast<std::int64_t>(n));
     for (double v : {x.dt_s, x.median_cpu_s, x.median_wall_s, x.median_particle_steps, x.median_particle_steps_per_s,
-                     x.max_abs_delta_r, x.t50_rel_err, x.t90_rel_err}) {
+                     x.median_sphere_steps, x.max_abs_delta_r, x.t50_rel_err, x.t90_rel_err}) {
       row.push_back(number_cell(v));
     }
     row.emplace_back(jobs::to_string(x.verdict));

@@ -5,7 +5,8 @@ namespace sievebench::db {
 std::vector<StudyJobRow> list_study_jobs(Connection& c, SweepId sweep) {
   auto s = c.cached(
       "SELECT j.id, j.axes_json, j.seed, j.state, j.failure_class, j.last_error,"
-      " r.id, r.cpu_time_s, r.wall_time_s, r.particle_steps, r.particle_steps_per_s, r.dt_s"
+      " r.id, r.cpu_time_s, r.wall_time_s, r.particle_steps, r.particle_steps_per_s, r.dt_s,"
+      " json_extract(r.diagnostics_json, '$.sphere_steps')"
       " FROM jobs j LEFT JOIN runs r ON r.job_id = j.id WHERE j.sweep_id = ?1 ORDER BY j.id");
   s->bind(1, sweep.value);
   std::vector<StudyJobRow> out;
@@ -23,6 +24,7 @@ std::vector<StudyJobRow> list_study_jobs(Connection& c, SweepId sweep) {
     r.particle_steps = s->column_optional_int64(9);
     r.particle_steps_per_s = s->column_optional_double(10);
     r.dt_s = s->column_optional_double(11);
+    r.sphere_steps = s->column_optional_int64(12);
     out.push_back(std::move(r));
   }
   return out;

@@ -24,6 +24,9 @@ struct StudyJobRow {
   std::optional<std::int64_t> particle_steps;  // Σ over vibration steps of the particles simulated
   std::optional<double> particle_steps_per_s;  // particle_steps / vibration CPU s
   std::optional<double> dt_s;
+  // runs.diagnostics_json -> sphere_steps: Σ over vibration steps of the spheres simulated, clump
+  // members counted (absent for runs stored before it was recorded).
+  std::optional<std::int64_t> sphere_steps;
 };
 
 // Every job of the sweep, ordered by id (= expansion order of the first submit). Works on a

@@ -62,7 +62,10 @@ db::RunRecord to_run_record(const solver::RunResult& result, const RunProvenance
                          {"solver", provenance.solver},
                          {"worker_id", provenance.worker_id},
                          {"n_samples", result.samples.size()},
-                         {"n_passages", result.passages.size()}};
+                         {"n_passages", result.passages.size()},
+                         // Σ over vibration steps of the spheres simulated (clump members counted):
+                         // the cost measure of clump-resolution studies (jobs/study.h).
+                         {"sphere_steps", d.sphere_steps}};
   r.diagnostics_json = diag.dump();
   db::validate_run_record(r);
   return r;

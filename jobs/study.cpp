@@ -211,7 +211,7 @@ Study analyse_study(std::string sweep_name, std::int64_t sweep_id, std::vector<s
   std::vector<std::vector<const StudyRunData*>> done(study.settings.size());
   for (std::size_t i = 0; i < study.settings.size(); ++i) {
     SettingSummary& s = study.settings[i];
-    std::vector<double> cpu, wall, steps, rate, dt;
+    std::vector<double> cpu, wall, steps, rate, dt, spheres;
     for (const StudyRunData* r : members[i]) {
       ++s.n_runs;
       if (r->state == "done") {
@@ -222,6 +222,7 @@ Study analyse_study(std::string sweep_name, std::int64_t sweep_id, std::vector<s
         steps.push_back(r->particle_steps);
         rate.push_back(r->particle_steps_per_s);
         dt.push_back(r->dt_s);
+        spheres.push_back(r->sphere_steps);
       } else if (r->state == "failed") {
         if (r->failure_class == "unstable") {
           ++s.n_unstable;
@@ -236,6 +237,7 @@ Study analyse_study(std::string sweep_name, std::int64_t sweep_id, std::vector<s
     s.median_particle_steps = median(steps);
     s.median_particle_steps_per_s = median(rate);
     s.dt_s = median(dt);
+    s.median_sphere_steps = median(spheres);
   }
 
   int ref = -1;
@@ -254,12 +256,15 @@ Study analyse_study(std::string sweep_name, std::int64_t sweep_id, std::vector<s
       throw std::invalid_argument("reference " + setting_text(wanted) + " has no done run");
     }
   } else {
+    const auto eligible = [](const SettingSummary& s) { return s.n_done > 0 && s.n_unstable == 0; };
+    bool by_spheres = true;
+    for (const SettingSummary& s : study.settings)
+      if (eligible(s) && !std::isfinite(s.median_sphere_steps)) by_spheres = false;
+    const auto work = [&](const SettingSummary& s) { return by_spheres ? s.median_sphere_steps : s.median_particle_steps; };
     for (std::size_t i = 0; i < study.settings.size(); ++i) {
       const SettingSummary& s = study.settings[i];
-      if (s.n_done == 0 || s.n_unstable > 0 || !std::isfinite(s.median_particle_steps)) continue;
-      if (ref < 0 || s.median_particle_steps > study.settings[static_cast<std::size_t>(ref)].median_particle_steps) {
-        ref = static_cast<int>(i);
-      }
+      if (!eligible(s) || !std::isfinite(work(s))) continue;
+      if (ref < 0 || work(s) > work(study.settings[static_cast<std::size_t>(ref)])) ref = static_cast<int>(i);
     }
   }
   study.reference_index = ref;
@@ -364,6 +369,7 @@ Study load_study(const std::string& db_path, const std::string& sweep_name_or_id
     r.particle_steps = row.particle_steps ? static_cast<double>(*row.particle_steps) : kStudyNaN;
     r.particle_steps_per_s = row.particle_steps_per_s.value_or(kStudyNaN);
     r.dt_s = row.dt_s.value_or(kStudyNaN);
+    r.sphere_steps = row.sphere_steps ? static_cast<double>(*row.sphere_steps) : kStudyNaN;
     if (row.state == db::JobState::done && row.run_id) {
       for (const db::ResidualCurve& rc : db::load_residual_curves(c, *row.run_id)) {
         if (!(rc.initial_mass_kg > 0.0)) continue;

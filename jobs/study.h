@@ -24,15 +24,18 @@
 //
 // Cost per setting: medians over its done runs of the stored cpu_time_s and wall_time_s (settling +
 // vibration, s), particle_steps (Σ over vibration steps of the particles still simulated) and
-// particle_steps_per_s (particle_steps / vibration CPU s), dt_s (s).
+// particle_steps_per_s (particle_steps / vibration CPU s), dt_s (s), sphere_steps (Σ over vibration
+// steps of the spheres simulated, clump members counted; NaN for runs stored without it).
 //
 // Reference choice: options.reference if given: the one setting whose values equal the given ones
 // (an axis may be named by its pointer or, if unique, its last token; values compared as numbers
 // where both parse as numbers, a bare word matches a JSON string, else JSON text equality;
 // std::invalid_argument naming the reference if it names no axis, matches no or several settings,
-// or its setting has no done run). Otherwise the setting with the largest median_particle_steps (the
-// finest time step / resolution does the most particle-steps for the same simulated time) among the
-// settings with a done run and no unstable run; ties go to the earlier setting in sweep order.
+// or its setting has no done run). Otherwise the setting with the largest median_sphere_steps (the
+// finest time step / clump resolution does the most sphere-steps for the same simulated time) among
+// the settings with a done run and no unstable run, or, when one of those has no sphere-steps (runs
+// stored before they were recorded), the largest median_particle_steps (blind to clump resolution:
+// give the reference then); ties go to the earlier setting in sweep order.
 //
 // Verdict of a setting, the first rule that applies:
 //   reference  it is the reference setting;
@@ -76,13 +79,13 @@ struct StudyRunData {
   std::string failure_class;       // latest attempt's class for failed jobs (e.g. "unstable"), else ""
   std::string failure_message;
   double cpu_time_s = kStudyNaN, wall_time_s = kStudyNaN, particle_steps = kStudyNaN,
-         particle_steps_per_s = kStudyNaN, dt_s = kStudyNaN;
+         particle_steps_per_s = kStudyNaN, dt_s = kStudyNaN, sphere_steps = kStudyNaN;
   std::vector<StudyCurve> curves;  // residual mass fraction per size class (done runs)
 };
 
 struct StudyOptions {
   double tolerance_max_abs_delta_r = 0.02;  // verdict threshold on max |ΔR(t)| [-]
-  std::vector<AxisValue> reference;         // empty: the setting with the largest median particle-steps
+  std::vector<AxisValue> reference;         // empty: the setting with the most sphere-steps (see above)
 };
 
 enum class Verdict { reference, ok, wrong, unstable, failed, no_data };
@@ -92,7 +95,7 @@ struct SettingSummary {
   std::vector<AxisValue> setting;
   int n_runs = 0, n_done = 0, n_unstable = 0, n_failed = 0;  // n_failed = other failure classes
   double median_cpu_s = kStudyNaN, median_wall_s = kStudyNaN, median_particle_steps = kStudyNaN,
-         median_particle_steps_per_s = kStudyNaN, dt_s = kStudyNaN;
+         median_particle_steps_per_s = kStudyNaN, dt_s = kStudyNaN, median_sphere_steps = kStudyNaN;
   double max_abs_delta_r = kStudyNaN;            // see the header comment; 0 for the reference
   double t50_rel_err = kStudyNaN, t90_rel_err = kStudyNaN;  // NaN where not reached
   Verdict verdict = Verdict::no_data;

@@ -142,7 +142,7 @@ TEST(IntegrationStudy, TinyTimeStepStudyReferenceVerdictsAndErrors) {
   std::string header;
   std::getline(lines, header);
   EXPECT_EQ(header, kAxis + ",n_runs,n_done,n_unstable,n_failed,dt_s,median_cpu_s,median_wall_s,median_particle_steps,"
-                            "median_particle_steps_per_s,max_abs_delta_r,t50_rel_err,t90_rel_err,verdict,pareto");
+                            "median_particle_steps_per_s,median_sphere_steps,max_abs_delta_r,t50_rel_err,t90_rel_err,verdict,pareto");
   int rows = 0, ok = 0;
   for (std::string line; std::getline(lines, line);) {
     if (line.empty()) continue;

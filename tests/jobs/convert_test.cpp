@@ -25,6 +25,7 @@ solver::RunResult two_class_result() {
   r.diagnostics.wall_time_s = 2.5;
   r.diagnostics.cpu_time_s = 2.4;
   r.diagnostics.particle_steps = 110000;
+  r.diagnostics.sphere_steps = 230000;
   r.diagnostics.particle_steps_per_s = 45833.3;
   r.diagnostics.pass_plane_z_m = -0.001;
   r.diagnostics.neighbor_rebuilds = 17;
@@ -64,6 +65,7 @@ TEST(Convert, MapsEveryFieldAndProvenance) {
   EXPECT_EQ(diag.at("seed"), 42);
   EXPECT_EQ(diag.at("solver"), "dem");
   EXPECT_EQ(diag.at("worker_id"), "host:7");
+  EXPECT_EQ(diag.at("sphere_steps"), 230000);  // the cost of clump-resolution studies (jobs/study.h)
 }
 
 TEST(Convert, InstabilityAndTestDoubleAreMarked) {

@@ -178,6 +178,27 @@ TEST(JobsStudy, AutoReferenceIsTheFinestStableSetting) {
   EXPECT_EQ(setting(s, "0.03").verdict, Verdict::ok);
 }
 
+// Clump resolution: the settings simulate the same particles (equal particle-steps) with different
+// numbers of member spheres; the reference is the one with the most sphere-steps. When a setting's
+// runs carry no sphere-steps (stored before they were recorded) the choice falls back to
+// particle-steps for all (here the tie goes to the first setting).
+TEST(JobsStudy, AutoReferenceCountsSphereStepsWhenEveryRunHasThem) {
+  const auto c = [] { return std::vector<StudyCurve>{sampled(0, 0.1, 1.0, expo(1.0))}; };
+  auto with_spheres = [&](const std::string& v, double spheres) {
+    StudyRunData r = done_run(v, 1, 10.0, 1e6, c());
+    r.sphere_steps = spheres;
+    return r;
+  };
+  std::vector<StudyRunData> runs{with_spheres("2", 2e6), with_spheres("8", 8e6), with_spheres("4", 4e6)};
+  Study s = analyse(runs);
+  EXPECT_EQ(s.reference_index, 1);
+  EXPECT_EQ(setting(s, "8").median_sphere_steps, 8e6);
+  runs[2].sphere_steps = kStudyNaN;
+  s = analyse(runs);
+  EXPECT_EQ(s.reference_index, 0);
+  EXPECT_TRUE(std::isnan(setting(s, "4").median_sphere_steps));
+}
+
 TEST(JobsStudy, ExplicitReferenceMatchesByPointerTokenAndNumericValue) {
   const auto c = [](double off) { return std::vector<StudyCurve>{sampled(0, 0.1, 1.0, expo(1.0, off))}; };
   const std::vector<StudyRunData> runs{done_run("0.02", 1, 10.0, 1e6, c(0.0)), done_run("0.05", 1, 4.0, 4e5, c(0.01))};
@@ -307,6 +328,7 @@ TEST(JobsStudy, LoadStudyReadsSettingsStatesAndCurvesFromTheDatabase) {
     db::RunRecord run = db::testing::make_run(5, 0);
     run.cpu_time_s = 3.0;
     run.particle_steps = 1000;
+    run.diagnostics_json = R"({"sphere_steps":2500})";
     db::complete(c, j1->id, j1->attempt, "w", run, 3.0);
     const auto j2 = db::claim_next(c, db::testing::worker("w"), 60.0, 4.0);
     db::FailureReport f;
@@ -322,6 +344,7 @@ TEST(JobsStudy, LoadStudyReadsSettingsStatesAndCurvesFromTheDatabase) {
   EXPECT_EQ(s.settings[0].verdict, Verdict::reference);
   EXPECT_EQ(s.settings[0].median_cpu_s, 3.0);
   EXPECT_EQ(s.settings[0].median_particle_steps, 1000.0);
+  EXPECT_EQ(s.settings[0].median_sphere_steps, 2500.0);  // from runs.diagnostics_json
   EXPECT_EQ(s.settings[0].dt_s, 1e-5);
   EXPECT_EQ(s.settings[1].verdict, Verdict::unstable);
   EXPECT_EQ(s.settings[1].failure_message, "overlap 0.3 of radius");
