@@ -1,7 +1,6 @@
 // Torque-free rigid clumps (screening-models.md §4.5, §6.1.8): energy and angular momentum of an
-// asymmetric body over many rotation periods, the symmetric top's precession rate, the exact motion
-// of symmetric and spherical tops, and the intermediate-axis instability. Gravity off, the body far
-// from every wall.
+// asymmetric body over many rotation periods, the symmetric top's precession rate and the exact
+// motion of symmetric and spherical tops (velocity Verlet). Gravity off, the body far from every wall.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -116,29 +115,8 @@ TEST(VerificationRigidBody, SphericalTopMovesExactly) {
   expect_exact_top(TetrahedronShape{}, RotorSymmetry::spherical);
 }
 
-// Spin about principal axis k with a 1e-3 perturbation on the other two, for 40 periods. About the
-// smallest and the largest axis the spin stays (body component along k >= 0.99 |w| throughout);
-// about the intermediate axis it is unstable: the component reverses sign (the tennis-racket flip).
-double min_axial_fraction(int axis) {
-  Vec3 w = Vec3::Constant(1e-3);
-  w[axis] = 1.0;
-  double period = 0.0;
-  Engine e = spinning(asymmetric(), w, &period);
-  double lowest = 1.0;
-  const int steps = static_cast<int>(40.0 * period / e.dt());
-  for (int k = 0; k < steps; ++k) {
-    e.step();
-    const Vec3 wb = testing::body_omega(e, 0);
-    lowest = std::min(lowest, wb[axis] / wb.norm());
-  }
-  return lowest;
-}
-
-TEST(VerificationRigidBody, IntermediateAxisIsUnstable) {
-  EXPECT_GT(min_axial_fraction(0), 0.99);
-  EXPECT_GT(min_axial_fraction(2), 0.99);
-  EXPECT_LT(min_axial_fraction(1), -0.9);
-}
+// The intermediate-axis instability (and stability about the other two axes) is verified for every
+// scheme, velocity Verlet included, in integrator_rotation_test.cpp.
 
 }  // namespace
 }  // namespace sievebench::solver
