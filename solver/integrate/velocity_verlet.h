@@ -50,28 +50,11 @@ inline int second_half(const VelocityVerlet&, ParticleState& p, int n, double dt
   return bad;
 }
 
-// Members of body k from its pose and velocities; returns the largest squared member displacement
-// from x_build when `positions` (else 0).
-inline double place_members(const BodyState& b, int k, ParticleState& p, bool positions) {
-  const auto& off = b.offsets[b.shape[k]];
-  const Eigen::Matrix3d& rot = b.rot[k];
-  double max_d2 = 0.0;
-  for (int m = 0, i = b.first[k]; m < static_cast<int>(off.size()); ++m, ++i) {
-    const Vec3 r = rot * off[m];
-    if (positions) {
-      p.x[i] = b.x[k] + r;
-      const double d2 = (p.x[i] - p.x_build[i]).squaredNorm();
-      max_d2 = d2 > max_d2 ? d2 : max_d2;
-    }
-    p.v[i] = b.v[k] + b.omega[k].cross(r);
-    p.omega[i] = b.omega[k];
-  }
-  return max_d2;
-}
-
-// place_members(positions = true) from a pose held in registers (X, V, w, R of body k): the same
-// arithmetic, without reading back what the caller has just stored (a 16-byte load across two
-// just-written 16-byte stores cannot be store-forwarded and stalls the body loop).
+// Members of a body from its pose held in registers (X, V, w, R; offsets `off`, first member
+// `first`): x_i = X + R b_i, v_i = V + w x (R b_i), w_i = w. Returns the largest squared member
+// displacement from x_build. Taking the pose by value, not from BodyState, lets the caller skip
+// reading back what it has just stored (a 16-byte load across two just-written 16-byte stores
+// cannot be store-forwarded and stalls the body loop).
 inline double place_members_from(const std::vector<Vec3>& off, int first, const Vec3& X, const Vec3& V,
                                  const Vec3& w, const Eigen::Matrix3d& R, ParticleState& p) {
   double max_d2 = 0.0;
@@ -85,6 +68,18 @@ inline double place_members_from(const std::vector<Vec3>& off, int first, const 
     p.omega[i] = w;
   }
   return max_d2;
+}
+
+// Members of body k from its stored pose and velocities; positions too when `positions` (returns
+// the largest squared member displacement from x_build, else 0).
+inline double place_members(const BodyState& b, int k, ParticleState& p, bool positions) {
+  const auto& off = b.offsets[b.shape[k]];
+  if (positions) return place_members_from(off, b.first[k], b.x[k], b.v[k], b.omega[k], b.rot[k], p);
+  for (int m = 0, i = b.first[k]; m < static_cast<int>(off.size()); ++m, ++i) {
+    p.v[i] = b.v[k] + b.omega[k].cross(b.rot[k] * off[m]);
+    p.omega[i] = b.omega[k];
+  }
+  return 0.0;
 }
 
 namespace vv_detail {
