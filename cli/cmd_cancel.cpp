@@ -1,6 +1,6 @@
 // `sievebench cancel [--sweep S] [JOB...]`: queued and running jobs -> cancelled. A running job's
 // worker notices at its next heartbeat and stops without storing anything. Slurm tasks whose jobs
-// are all cancelled get `scancel`ed (jobs/slurm/slurm_jobs_view.h).
+// are all cancelled get `scancel`ed (jobs/execution/slurm/slurm_jobs_view.h).
 #include <iostream>
 #include <memory>
 #include <string>
@@ -8,8 +8,8 @@
 
 #include "cli/command.h"
 #include "cli/table.h"
-#include "jobs/service.h"
-#include "jobs/slurm/slurm_jobs_view.h"
+#include "jobs/execution/service.h"
+#include "jobs/execution/slurm/slurm_jobs_view.h"
 
 namespace sievebench::cli {
 

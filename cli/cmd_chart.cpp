@@ -1,8 +1,8 @@
 // `sievebench chart KIND ... [--out DIR]`: a chart as DIR/<kind>[_<id>].{csv,gp,png,svg}: the plotted
 // data as CSV, the gnuplot script that draws it (editable, re-run with `gnuplot FILE.gp` in DIR), and
-// PNG + SVG rendered by gnuplot (jobs/chart.h, jobs/chart_output.h).
+// PNG + SVG rendered by gnuplot (jobs/charts/chart.h, jobs/charts/chart_output.h).
 //   residual  --job N                 a run's remaining mass fraction per curve with every fitted model
-//   cd        --sweep S [--scope]     critical-difference diagram of the benchmark (jobs/chart_cd.h)
+//   cd        --sweep S [--scope]     critical-difference diagram of the benchmark (jobs/charts/chart_cd.h)
 //   ranking   --sweep S [--by AXIS]   heatmap models x values of a swept parameter (mean AICc rank)
 //   pareto    --sweep S | --csv FILE  accuracy versus cost with the Pareto front
 //   stability --sweep S [--x A --y B] verdict map over two swept axes
@@ -21,16 +21,16 @@
 
 #include "cli/command.h"
 #include "cli/table.h"
-#include "jobs/chart.h"
-#include "jobs/chart_output.h"
-#include "jobs/chart_residual.h"
-#include "jobs/chart_response.h"
-#include "jobs/prediction.h"
-#include "jobs/chart_study.h"
-#include "jobs/chart_cd.h"
-#include "jobs/input_file.h"
-#include "jobs/ranking.h"
-#include "jobs/study.h"
+#include "jobs/charts/chart.h"
+#include "jobs/charts/chart_output.h"
+#include "jobs/charts/chart_residual.h"
+#include "jobs/charts/chart_response.h"
+#include "jobs/analysis/prediction.h"
+#include "jobs/charts/chart_study.h"
+#include "jobs/charts/chart_cd.h"
+#include "jobs/io/input_file.h"
+#include "jobs/analysis/ranking.h"
+#include "jobs/analysis/study.h"
 
 namespace sievebench::cli {
 namespace {
@@ -178,7 +178,7 @@ Action setup_chart(CLI::App& app) {
   CLI::App* par = app.add_subcommand(
       "pareto", "accuracy (max |dR| vs the reference) versus cost (median CPU s) per setting, Pareto front marked");
   add_db_option(*par, o->db);
-  CLI::Option* sweep_opt = par->add_option("--sweep", o->sweep, "study sweep name or id (jobs/study.h)");
+  CLI::Option* sweep_opt = par->add_option("--sweep", o->sweep, "study sweep name or id (jobs/analysis/study.h)");
   CLI::Option* csv_opt =
       par->add_option("--csv", o->csv,
                       "instead of a study: a CSV with columns label,cost_cpu_s,error[,group] (e.g. benchmark output)");

@@ -7,7 +7,7 @@
 
 #include "cli/command.h"
 #include "cli/table.h"
-#include "jobs/service.h"
+#include "jobs/execution/service.h"
 
 namespace sievebench::cli {
 

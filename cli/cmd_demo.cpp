@@ -14,12 +14,12 @@
 #include "cli/submit_output.h"
 #include "cli/table.h"
 #include "cli/work_runner.h"
-#include "jobs/clock.h"
-#include "jobs/example_scene.h"
-#include "jobs/fit_stage.h"
-#include "jobs/ranking.h"
-#include "jobs/service.h"
-#include "jobs/submit.h"
+#include "jobs/io/clock.h"
+#include "jobs/documents/example_scene.h"
+#include "jobs/analysis/fit_stage.h"
+#include "jobs/analysis/ranking.h"
+#include "jobs/execution/service.h"
+#include "jobs/execution/submit.h"
 
 namespace sievebench::cli {
 

@@ -1,6 +1,6 @@
 // `sievebench export [--sweep S] [--out FILE]`: residual histories (one row per run, class and
 // sample time) as CSV, to stdout (no --out, or `--out -`), a FIFO, or a file that appears complete or
-// not at all (jobs/atomic_file.h: exclusive temporary file, renamed when complete; a directory or
+// not at all (jobs/io/atomic_file.h: exclusive temporary file, renamed when complete; a directory or
 // device as FILE is refused and leaves nothing behind).
 #include <iomanip>
 #include <iostream>
@@ -11,8 +11,8 @@
 
 #include "cli/command.h"
 #include "cli/table.h"
-#include "jobs/atomic_file.h"
-#include "jobs/service.h"
+#include "jobs/io/atomic_file.h"
+#include "jobs/execution/service.h"
 
 namespace sievebench::cli {
 

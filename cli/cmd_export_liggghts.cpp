@@ -1,5 +1,5 @@
 // `sievebench export-liggghts SCENE.json DIR [--skin-m S] [--round-segments N] [--wire-segments N]`:
-// writes the scene as a LIGGGHTS-PUBLIC 3.8 case (jobs/liggghts_export.h) into DIR; run it with
+// writes the scene as a LIGGGHTS-PUBLIC 3.8 case (jobs/documents/liggghts_export.h) into DIR; run it with
 // `cd DIR && liggghts -in in.sievebench`.
 #include <iostream>
 #include <memory>
@@ -8,7 +8,7 @@
 
 #include "cli/command.h"
 #include "cli/scene_file.h"
-#include "jobs/liggghts_export.h"
+#include "jobs/documents/liggghts_export.h"
 
 namespace sievebench::cli {
 

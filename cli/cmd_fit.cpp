@@ -9,7 +9,7 @@
 
 #include "cli/command.h"
 #include "cli/table.h"
-#include "jobs/fit_stage.h"
+#include "jobs/analysis/fit_stage.h"
 
 namespace sievebench::cli {
 

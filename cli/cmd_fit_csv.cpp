@@ -24,9 +24,9 @@
 #include "cli/table.h"
 #include "fitting/model_registry.h"
 #include "fitting/select.h"
-#include "jobs/fit_stage.h"
-#include "jobs/input_file.h"
-#include "jobs/ranking.h"
+#include "jobs/analysis/fit_stage.h"
+#include "jobs/io/input_file.h"
+#include "jobs/analysis/ranking.h"
 
 namespace sievebench::cli {
 

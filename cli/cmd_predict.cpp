@@ -1,6 +1,6 @@
 // `sievebench predict --sweep S --at AXIS=VALUE ... [--model M] [--format table|csv|json]`: the
 // residual curves R(t) one process model predicts at an operating point the sweep did not simulate,
-// from surrogates of its parameters over the swept axes (jobs/prediction.h: formulas, band, noise).
+// from surrogates of its parameters over the swept axes (jobs/analysis/prediction.h: formulas, band, noise).
 // `--validate`: leave-one-point-out over the design instead (no --at). `--measured FILE.csv` (the
 // `fit-csv` layout, cli/batch_csv.h) compares a measured curve with the prediction.
 //
@@ -26,8 +26,8 @@
 #include "cli/command.h"
 #include "cli/ranking_output.h"
 #include "cli/table.h"
-#include "jobs/input_file.h"
-#include "jobs/prediction.h"
+#include "jobs/io/input_file.h"
+#include "jobs/analysis/prediction.h"
 
 namespace sievebench::cli {
 

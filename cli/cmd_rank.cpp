@@ -13,7 +13,7 @@
 #include "cli/command.h"
 #include "cli/ranking_output.h"
 #include "cli/table.h"
-#include "jobs/ranking.h"
+#include "jobs/analysis/ranking.h"
 
 namespace sievebench::cli {
 

@@ -1,5 +1,5 @@
 // `sievebench run-task --shared-dir DIR MANIFEST` (internal, hidden from the main help): runs on a
-// Slurm compute node as the batch shell of one array task (jobs/slurm/run_task.h); writes only below
+// Slurm compute node as the batch shell of one array task (jobs/execution/slurm/run_task.h); writes only below
 // DIR (the service's --shared-dir), where the manifest's result_dir names. Never opens the database. SIGUSR1
 // (the --signal warning ahead of the time limit) records a clean timeout and exits 124.
 // Exit 0 when every case has its result or failure file; 1 if the manifest cannot be read or a
@@ -13,8 +13,8 @@
 #include <string>
 
 #include "cli/command.h"
-#include "jobs/fake_run.h"
-#include "jobs/slurm/run_task.h"
+#include "jobs/execution/fake_run.h"
+#include "jobs/execution/slurm/run_task.h"
 #include "sievebench/version.h"
 #include "solver/simulation.h"
 

@@ -6,8 +6,8 @@
 
 #include "cli/command.h"
 #include "cli/scene_file.h"
-#include "jobs/example_scene.h"
-#include "jobs/scene_json.h"
+#include "jobs/documents/example_scene.h"
+#include "jobs/documents/scene_json.h"
 
 namespace sievebench::cli {
 

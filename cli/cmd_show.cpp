@@ -11,8 +11,8 @@
 #include "cli/command.h"
 #include "cli/ranking_output.h"
 #include "cli/table.h"
-#include "jobs/ranking.h"
-#include "jobs/service.h"
+#include "jobs/analysis/ranking.h"
+#include "jobs/execution/service.h"
 
 namespace sievebench::cli {
 namespace {
@@ -128,7 +128,7 @@ Action setup_show(CLI::App& app) {
     if (run.is_object()) run.erase("resolution");
     std::cout << "\nrun: " << (d->run ? run.dump() : "none") << "\n";
     if (resolution.is_object()) {
-      // The automatic resolution (jobs/auto_resolution.h): the chosen setting and why.
+      // The automatic resolution (jobs/analysis/auto_resolution.h): the chosen setting and why.
       std::cout << "resolution: auto (" << resolution.value("source", "?") << ") setting "
                 << resolution.value("setting", nlohmann::json::object()).dump() << "\n  "
                 << resolution.value("reason", "") << "\n";

@@ -1,5 +1,5 @@
 // `sievebench simulate SCENE.json [--out CSV] [--vtk DIR] [--db PATH]`: one DEM run without storing
-// it. A scene with "run": {"resolution": "auto"} is resolved first (jobs/auto_resolution.h): from the
+// it. A scene with "run": {"resolution": "auto"} is resolved first (jobs/analysis/auto_resolution.h): from the
 // stored study it names (in --db) or by a pilot study; the choice and why are printed.
 #include <filesystem>
 #include <iomanip>
@@ -13,8 +13,8 @@
 #include "cli/progress.h"
 #include "cli/run_output.h"
 #include "cli/scene_file.h"
-#include "jobs/atomic_file.h"
-#include "jobs/auto_resolution.h"
+#include "jobs/io/atomic_file.h"
+#include "jobs/analysis/auto_resolution.h"
 #include "solver/simulation.h"
 
 namespace sievebench::cli {

@@ -9,8 +9,8 @@
 #include "cli/command.h"
 #include "cli/status_output.h"
 #include "cli/table.h"
-#include "jobs/service.h"
-#include "jobs/slurm/slurm_jobs_view.h"
+#include "jobs/execution/service.h"
+#include "jobs/execution/slurm/slurm_jobs_view.h"
 
 namespace sievebench::cli {
 

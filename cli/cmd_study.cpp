@@ -1,5 +1,5 @@
 // `sievebench study SWEEP [--tolerance X] [--reference AXIS=VALUE ...] [--format] [--db]`: speed
-// versus accuracy of every setting of a sweep against its reference setting (jobs/study.h has the
+// versus accuracy of every setting of a sweep against its reference setting (jobs/analysis/study.h has the
 // formulas and the verdict rules). table: a header naming the reference, its seed noise and the
 // tolerance, then one row per setting; csv: the rows only (the header goes to stderr); json: one
 // object {sweep, sweep_id, axes, reference, reference_noise, tolerance_max_abs_delta_r, settings}.
@@ -17,7 +17,7 @@
 #include "cli/command.h"
 #include "cli/ranking_output.h"
 #include "cli/table.h"
-#include "jobs/study.h"
+#include "jobs/analysis/study.h"
 
 namespace sievebench::cli {
 namespace {

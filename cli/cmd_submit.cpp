@@ -1,6 +1,6 @@
 // `sievebench submit SWEEP.json [--dry-run] [--as NAME] [--append]`: validate the whole sweep, then
 // insert it with its jobs. Bad input, or a different spec under an existing sweep name: every
-// problem with its JSON Pointer on stderr, exit 1, the database untouched (jobs/submit.h).
+// problem with its JSON Pointer on stderr, exit 1, the database untouched (jobs/execution/submit.h).
 #include <iostream>
 #include <memory>
 #include <string>
@@ -8,9 +8,9 @@
 #include "cli/command.h"
 #include "cli/submit_output.h"
 #include "cli/table.h"
-#include "jobs/clock.h"
-#include "jobs/problem.h"
-#include "jobs/submit.h"
+#include "jobs/io/clock.h"
+#include "jobs/io/problem.h"
+#include "jobs/execution/submit.h"
 
 namespace sievebench::cli {
 

@@ -2,7 +2,7 @@
 // until it is drained. SIGINT/SIGTERM: workers stop at their next step and release their jobs;
 // a second signal kills them (their jobs are recorded as crashed and retried).
 // `--backend slurm --shared-dir DIR [...]`: the queued jobs run as Slurm array tasks instead
-// (jobs/slurm/slurm_work.h); a stop signal leaves the submitted tasks running.
+// (jobs/execution/slurm/slurm_work.h); a stop signal leaves the submitted tasks running.
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -14,7 +14,7 @@
 #include "cli/stop_signals.h"
 #include "cli/table.h"
 #include "cli/work_runner.h"
-#include "jobs/slurm/slurm_work.h"
+#include "jobs/execution/slurm/slurm_work.h"
 
 namespace sievebench::cli {
 

@@ -15,8 +15,8 @@
 #include "cli/command.h"
 #include "cli/stop_signals.h"
 #include "cli/table.h"
-#include "jobs/fake_run.h"
-#include "jobs/worker.h"
+#include "jobs/execution/fake_run.h"
+#include "jobs/execution/worker.h"
 #include "solver/simulation.h"
 
 namespace sievebench::cli {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "cli/table.h"
-#include "jobs/ranking.h"
+#include "jobs/analysis/ranking.h"
 
 namespace sievebench::cli {
 

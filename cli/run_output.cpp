@@ -5,7 +5,7 @@
 #include <iomanip>
 #include <string>
 
-#include "jobs/atomic_file.h"
+#include "jobs/io/atomic_file.h"
 
 namespace sievebench::cli {
 namespace {

@@ -3,9 +3,9 @@
 #include <utility>
 #include <vector>
 
-#include "jobs/input_file.h"
-#include "jobs/problem.h"
-#include "jobs/scene_json.h"
+#include "jobs/io/input_file.h"
+#include "jobs/io/problem.h"
+#include "jobs/documents/scene_json.h"
 
 namespace sievebench::cli {
 

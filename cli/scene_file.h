@@ -9,7 +9,7 @@
 
 namespace sievebench::cli {
 
-// Reads (jobs/input_file.h: a regular file of at most kMaxJsonInputBytes), parses and validates;
+// Reads (jobs/io/input_file.h: a regular file of at most kMaxJsonInputBytes), parses and validates;
 // throws jobs::ProblemsError (all problems) or jobs::InputFileError. CSV packing paths are
 // resolved against the file's directory.
 solver::Scene load_scene_file(const std::filesystem::path& path);

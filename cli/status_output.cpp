@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "jobs/clock.h"
+#include "jobs/io/clock.h"
 
 namespace sievebench::cli {
 namespace {

@@ -6,7 +6,7 @@
 
 #include "cli/table.h"
 #include "db/records.h"
-#include "jobs/service.h"
+#include "jobs/execution/service.h"
 
 namespace sievebench::cli {
 

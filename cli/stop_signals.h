@@ -1,5 +1,5 @@
 // SIGINT/SIGTERM handling of the long-running commands (work, worker, demo): the handler only
-// counts signals; the loops poll the counter and stop gracefully (see jobs/worker.h, jobs/pool.h).
+// counts signals; the loops poll the counter and stop gracefully (see jobs/execution/worker.h, jobs/execution/pool.h).
 #pragma once
 
 #include <atomic>

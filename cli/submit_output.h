@@ -4,8 +4,8 @@
 #include <ostream>
 #include <string>
 
-#include "jobs/problem.h"
-#include "jobs/submit.h"
+#include "jobs/io/problem.h"
+#include "jobs/execution/submit.h"
 
 namespace sievebench::cli {
 

@@ -6,9 +6,9 @@
 
 #include "cli/progress.h"
 #include "cli/stop_signals.h"
-#include "jobs/clock.h"
-#include "jobs/pool.h"
-#include "jobs/service.h"
+#include "jobs/io/clock.h"
+#include "jobs/execution/pool.h"
+#include "jobs/execution/service.h"
 
 namespace sievebench::cli {
 

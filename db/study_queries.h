@@ -1,4 +1,4 @@
-// Per-job rows of one sweep for speed-versus-accuracy studies (jobs/study.h): state, failure, and the
+// Per-job rows of one sweep for speed-versus-accuracy studies (jobs/analysis/study.h): state, failure, and the
 // cost columns of the job's run. Residual curves come from load_residual_curves (db/result_store.h).
 #pragma once
 

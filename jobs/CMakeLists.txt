@@ -1,40 +1,75 @@
+# jobs/: everything between the leaf modules (solver, fitting, db) and the command line, one
+# library per concern. The layers, enforced by tests/architecture/check_includes.cmake:
+#
+#   io         files, JSON text, canonical hashing, problems, clocks        (std, nlohmann, OpenSSL)
+#   documents  scene and sweep documents, designs, LIGGGHTS export           -> io, solver, model registry
+#   analysis   fit stage, ranking, studies, automatic resolution, prediction -> documents, fitting, db
+#   charts     gnuplot charts of analysed results                           -> analysis
+#   execution  queue service, workers, pools, Slurm backend (slurm/)         -> analysis
+#
+# charts and execution do not know each other. sievebench::jobs is all of it (for the CLI and tests).
 find_package(OpenSSL REQUIRED)
 
-add_library(sievebench_jobs STATIC
-  atomic_file.cpp
-  auto_resolution.cpp
-  canonical.cpp
-  chart.cpp
-  chart_cd.cpp
-  chart_output.cpp
-  chart_residual.cpp
-  chart_response.cpp
-  chart_study.cpp
-  chart_table.cpp
-  convert.cpp
-  example_scene.cpp
-  fake_run.cpp
-  fit_stage.cpp
-  gnuplot.cpp
-  input_file.cpp
-  json_reader.cpp
-  json_text.cpp
-  liggghts_export.cpp
-  pool.cpp
-  prediction.cpp
-  problem.cpp
-  ranking.cpp
-  study.cpp
-  scene_json.cpp
-  service.cpp
-  submit.cpp
-  design.cpp
-  sweep_spec.cpp
-  worker.cpp
-)
+add_library(sievebench_jobs_io STATIC
+  io/atomic_file.cpp
+  io/canonical.cpp
+  io/input_file.cpp
+  io/json_reader.cpp
+  io/json_text.cpp
+  io/problem.cpp)
+target_include_directories(sievebench_jobs_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sievebench_jobs_io
+  PUBLIC sievebench::solver nlohmann_json::nlohmann_json
+  PRIVATE OpenSSL::Crypto sievebench_warnings)
+
+add_library(sievebench_jobs_documents STATIC
+  documents/convert.cpp
+  documents/design.cpp
+  documents/example_scene.cpp
+  documents/liggghts_export.cpp
+  documents/scene_json.cpp
+  documents/sweep_spec.cpp)
+target_link_libraries(sievebench_jobs_documents
+  PUBLIC sievebench_jobs_io sievebench::solver sievebench::fitting sievebench::db
+  PRIVATE sievebench_version sievebench_warnings)
+
+add_library(sievebench_jobs_analysis STATIC
+  analysis/auto_resolution.cpp
+  analysis/fit_stage.cpp
+  analysis/prediction.cpp
+  analysis/ranking.cpp
+  analysis/study.cpp)
+target_link_libraries(sievebench_jobs_analysis
+  PUBLIC sievebench_jobs_documents sievebench::fitting sievebench::db
+  PRIVATE sievebench_warnings)
+
+add_library(sievebench_jobs_charts STATIC
+  charts/chart.cpp
+  charts/chart_cd.cpp
+  charts/chart_output.cpp
+  charts/chart_residual.cpp
+  charts/chart_response.cpp
+  charts/chart_study.cpp
+  charts/chart_table.cpp
+  charts/gnuplot.cpp)
+target_link_libraries(sievebench_jobs_charts
+  PUBLIC sievebench_jobs_analysis
+  PRIVATE sievebench_warnings)
+
+add_library(sievebench_jobs_execution STATIC
+  execution/fake_run.cpp
+  execution/pool.cpp
+  execution/service.cpp
+  execution/submit.cpp
+  execution/worker.cpp)
+target_link_libraries(sievebench_jobs_execution
+  PUBLIC sievebench_jobs_analysis
+  PRIVATE sievebench_version sievebench_warnings)
+
+add_library(sievebench_jobs INTERFACE)
 add_library(sievebench::jobs ALIAS sievebench_jobs)
-target_include_directories(sievebench_jobs PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sievebench_jobs
-  PUBLIC sievebench::solver sievebench::fitting sievebench::db nlohmann_json::nlohmann_json
-  PRIVATE OpenSSL::Crypto sievebench_version sievebench_warnings)
-add_subdirectory(slurm)
+target_link_libraries(sievebench_jobs INTERFACE
+  sievebench_jobs_io sievebench_jobs_documents sievebench_jobs_analysis sievebench_jobs_charts
+  sievebench_jobs_execution)
+
+add_subdirectory(execution/slurm)

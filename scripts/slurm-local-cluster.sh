@@ -13,7 +13,7 @@
 # Cluster: munged + slurmctld (SlurmctldHost=<hostname -s>(127.0.0.1)) + slurmd for one node named
 # `localhost` (NodeAddr=127.0.0.1), partition `debug`. No slurmdbd: AccountingStorageType=none and
 # JobCompType=jobcomp/filetxt writing DIR/log/jobcomp.log, one line per finished job with JobState,
-# ExitCode, ArrayJobId and ArrayTaskId (parsed by jobs/slurm/jobcomp_parse.h; `sacct -c` reads it too).
+# ExitCode, ArrayJobId and ArrayTaskId (parsed by jobs/execution/slurm/jobcomp_parse.h; `sacct -c` reads it too).
 # Finished jobs also stay in `scontrol show job` for MinJobAge=600 s. Why not slurmdbd: it needs
 # MariaDB (24 more packages, ~10 s more start-up) and the jobcomp log already carries the final state
 # and exit code of every array task.

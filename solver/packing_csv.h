@@ -6,7 +6,7 @@
 // non-finite number, type < 1, d_m <= 0, duplicate id) throws std::runtime_error whose message names
 // the source, the 1-based line number and the column, and says what was expected; it never quotes
 // the text of the line (the file may be any file the user named, not a packing). Nothing is returned
-// on error. Callers read the file with jobs/input_file.h (regular files only, size limit).
+// on error. Callers read the file with jobs/io/input_file.h (regular files only, size limit).
 #pragma once
 
 #include <istream>

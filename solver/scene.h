@@ -86,7 +86,7 @@ struct UserClumpShape {
 inline constexpr int kMaxClumpMembers = 512;
 
 // Shapes a size class may use (closed set; adding one = a struct here + a row in
-// solver/shape/shape_library.cpp + the JSON keyword row in jobs/scene_json.cpp).
+// solver/shape/shape_library.cpp + the JSON keyword row in jobs/documents/scene_json.cpp).
 using ShapeSpec = std::variant<SphereShape, RodShape, DiscShape, CuboidShape, TetrahedronShape, DumbbellShape,
                                UserClumpShape>;
 
@@ -241,7 +241,7 @@ using TimeStep = std::variant<FixedTimeStep, ContactTimeFraction>;
 // JSON `/run/integrator`: the snake_case name). velocity_verlet is the default and the G1 reference.
 enum class IntegratorKind { velocity_verlet, forward_euler, symplectic_euler, verlet_corrected, verlet_extrapolated, gear5 };
 
-// "No more model than the scene needs" (jobs/auto_resolution.h): a request to replace the time step,
+// "No more model than the scene needs" (jobs/analysis/auto_resolution.h): a request to replace the time step,
 // the contact stiffness and the clump resolution by the cheapest setting whose residual curves stay
 // within `tolerance_max_abs_delta_r` of the scene as given (max over classes and sample times of
 // |R(t) - R_ref(t)|, seed means). Resolved by the jobs layer BEFORE the run, from a stored study sweep

@@ -13,7 +13,7 @@
 namespace sievebench::solver {
 
 // A problem found in a Scene: `path` is the JSON Pointer of the offending field in the scene JSON
-// layout of jobs/scene_json.h (e.g. "/run/time_step"), `message` says what is wrong.
+// layout of jobs/documents/scene_json.h (e.g. "/run/time_step"), `message` says what is wrong.
 struct Problem {
   std::string path;
   std::string message;

@@ -16,7 +16,7 @@ target_compile_definitions(sievebench_test_support INTERFACE
   SIEVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SIEVEBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-foreach(sub solver verification fitting db jobs slurm cli integration regression)
+foreach(sub solver verification fitting db jobs cli integration regression)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

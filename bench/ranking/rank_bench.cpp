@@ -26,8 +26,8 @@
 #include "db/sqlite.h"
 #include "db/sweep_store.h"
 #include "fitting/model_registry.h"
-#include "jobs/fit_stage.h"
-#include "jobs/ranking.h"
+#include "jobs/analysis/fit_stage.h"
+#include "jobs/analysis/ranking.h"
 
 using namespace sievebench;
 

@@ -30,11 +30,11 @@
 #include "db/job_queue.h"
 #include "db/migrations.h"
 #include "db/sqlite.h"
-#include "jobs/clock.h"
-#include "jobs/convert.h"
-#include "jobs/example_scene.h"
-#include "jobs/submit.h"
-#include "jobs/worker.h"
+#include "jobs/io/clock.h"
+#include "jobs/documents/convert.h"
+#include "jobs/documents/example_scene.h"
+#include "jobs/execution/submit.h"
+#include "jobs/execution/worker.h"
 #include "tests/support/class_summary.h"
 
 namespace sb = sievebench;

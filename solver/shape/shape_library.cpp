@@ -62,7 +62,7 @@ ProblemList shape_problems(const ShapeSpec& shape) {
                                               num((d->aspect_ratio - 1.0) / (d->spheres_across - 1)) +
                                               " thicknesses leaves gaps");
   } else if (const auto* c = std::get_if<CuboidShape>(&shape)) {
-    const char* keys[3] = {"/spheres_x", "/spheres_y", "/spheres_z"};  // the JSON keys (jobs/scene_json.cpp)
+    const char* keys[3] = {"/spheres_x", "/spheres_y", "/spheres_z"};  // the JSON keys (jobs/documents/scene_json.cpp)
     const int n[3] = {c->nx, c->ny, c->nz};
     for (int k = 0; k < 3; ++k)
       if (n[k] < 1 || n[k] > 8) out.emplace_back(keys[k], "must be in [1, 8], got " + std::to_string(n[k]));

@@ -14,12 +14,12 @@
 #include "db/fit_store.h"
 #include "db/result_store.h"
 #include "fitting/model_registry.h"
-#include "jobs/chart.h"
-#include "jobs/chart_residual.h"
-#include "jobs/chart_table.h"
-#include "jobs/gnuplot.h"
-#include "jobs/ranking.h"
-#include "jobs/study.h"
+#include "jobs/charts/chart.h"
+#include "jobs/charts/chart_residual.h"
+#include "jobs/charts/chart_table.h"
+#include "jobs/charts/gnuplot.h"
+#include "jobs/analysis/ranking.h"
+#include "jobs/analysis/study.h"
 #include "tests/integration/process_harness.h"
 
 namespace sievebench::testing {

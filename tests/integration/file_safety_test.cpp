@@ -9,8 +9,8 @@
 
 #include <set>
 
-#include "jobs/chart.h"
-#include "jobs/gnuplot.h"
+#include "jobs/charts/chart.h"
+#include "jobs/charts/gnuplot.h"
 #include "tests/integration/process_harness.h"
 
 namespace sievebench::testing {

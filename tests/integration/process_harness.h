@@ -23,7 +23,7 @@
 
 #include "db/job_queue.h"
 #include "db/sqlite.h"
-#include "jobs/example_scene.h"
+#include "jobs/documents/example_scene.h"
 
 namespace sievebench::testing {
 

@@ -1,5 +1,5 @@
 // The sweep service end to end with real processes of the real binary. Jobs run through the test
-// double solver (jobs/fake_run.h, selected by SIEVEBENCH_TEST_FAKE_SOLVER) unless stated: these
+// double solver (jobs/execution/fake_run.h, selected by SIEVEBENCH_TEST_FAKE_SOLVER) unless stated: these
 // tests check queue semantics (exactly-once completion, leases, signals, failure classes), which
 // must not depend on the DEM solver's speed; the double's directives in the scene name make a run
 // slow, unstable or crash on demand. RealSolverTinyScenes and RealSolverUnstableAndOvertime... run
@@ -16,7 +16,7 @@
 #include <set>
 
 #include "db/migrations.h"
-#include "jobs/worker.h"
+#include "jobs/execution/worker.h"
 #include "tests/integration/process_harness.h"
 
 namespace sievebench::testing {

@@ -1,0 +1,7 @@
+sievebench_add_test(jobs_fit_stage_test LABELS unit SOURCES fit_stage_test.cpp LIBS sievebench::jobs)
+sievebench_add_test(jobs_ranking_test LABELS unit SOURCES ranking_test.cpp LIBS sievebench::jobs)
+sievebench_add_test(jobs_study_test LABELS unit SOURCES study_test.cpp LIBS sievebench::jobs)
+sievebench_add_test(jobs_auto_resolution_test LABELS unit SOURCES auto_resolution_test.cpp LIBS sievebench::jobs)
+sievebench_add_test(jobs_auto_resolution_acceptance_test LABELS verification SOURCES auto_resolution_acceptance_test.cpp LIBS sievebench::jobs)
+sievebench_add_test(jobs_benchmark_test LABELS verification SOURCES benchmark_test.cpp LIBS sievebench::jobs)
+sievebench_add_test(jobs_prediction_test LABELS unit SOURCES prediction_test.cpp LIBS sievebench::jobs)
