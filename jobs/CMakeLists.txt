@@ -12,6 +12,7 @@ find_package(OpenSSL REQUIRED)
 
 add_library(sievebench_jobs_io STATIC
   io/atomic_file.cpp
+  io/child_process.cpp
   io/canonical.cpp
   io/input_file.cpp
   io/json_reader.cpp

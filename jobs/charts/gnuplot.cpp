@@ -1,17 +1,12 @@
 #include "jobs/charts/gnuplot.h"
 
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <chrono>
+#include <algorithm>
 #include <cstdlib>
-#include <cstring>
-#include <stdexcept>
+
+#include "jobs/io/child_process.h"
 
 namespace sievebench::jobs {
 namespace {
@@ -47,54 +42,23 @@ GnuplotLocation find_gnuplot() {
   return loc;
 }
 
-ProcessOutcome run_process(const std::vector<std::string>& argv_in, const std::string& work_dir, double timeout_s) {
-  if (argv_in.empty()) throw std::invalid_argument("run_process: empty argv");
-  std::vector<std::string> args = argv_in;
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(fds[0]);
-    ::close(fds[1]);
-    throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-  }
-  if (pid == 0) {
-    // Child: only async-signal-safe calls until exec.
-    const int devnull = ::open("/dev/null", O_RDONLY);
-    if (devnull < 0 || ::dup2(devnull, 0) < 0 || ::dup2(fds[1], 1) < 0 || ::dup2(fds[1], 2) < 0) _exit(126);
-    if (::chdir(work_dir.c_str()) != 0) _exit(126);
-    ::execv(argv[0], argv.data());
-    _exit(127);
-  }
-  ::close(fds[1]);
+ProcessOutcome run_process(const std::vector<std::string>& argv, const std::string& work_dir, double timeout_s) {
+  ChildOptions o;
+  o.work_dir = work_dir;
+  o.output = ChildOptions::Output::merged;
+  o.timeout_s = timeout_s;
   ProcessOutcome out;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  char buf[4096];
-  for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
-      out.timed_out = true;
-      ::kill(pid, SIGKILL);
-      break;
-    }
-    pollfd p{fds[0], POLLIN, 0};
-    const int ready = ::poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
-    if (ready < 0 && errno == EINTR) continue;
-    if (ready <= 0) continue;
-    const ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;  // EOF: the child closed its output (normally: exited)
-    out.output.append(buf, static_cast<std::size_t>(n));
+  try {
+    const ChildResult r = run_child(argv, o);
+    out.exit_code = r.exit_code;
+    out.signal = r.signal;
+    out.timed_out = r.timed_out;
+    out.output = r.stdout_text;
+  } catch (const ChildProcessError& e) {
+    if (e.stage() == ChildProcessError::Stage::setup) throw;
+    out.exit_code = e.stage() == ChildProcessError::Stage::exec ? 127 : 126;  // as a shell reports them
+    out.output = e.what();
   }
-  ::close(fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (WIFEXITED(status)) out.exit_code = WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) out.signal = WTERMSIG(status);
   return out;
 }
 

@@ -1,5 +1,6 @@
-// Running gnuplot: locating the executable and starting it as a child process with an argv (fork +
-// execv, no shell, no PATH lookup at exec time), stdin from /dev/null, stdout and stderr captured.
+// Running gnuplot: locating the executable and starting it as a child process with an argv
+// (jobs/io/child_process.h: no shell, no PATH lookup at exec time), stdin from /dev/null, stdout and
+// stderr captured together.
 //
 // Location: the environment variable SIEVEBENCH_GNUPLOT, when set, is the path of the gnuplot
 // executable to use; a value that is not an executable file means "gnuplot is missing" (tests force
@@ -31,8 +32,9 @@ struct ProcessOutcome {
   std::string output;  // stdout and stderr, interleaved
 };
 
-// Runs argv (argv[0] a path) in work_dir; killed with SIGKILL after timeout_s. std::runtime_error if
-// the process cannot be created; exit code 127 if exec fails in the child.
+// Runs argv (argv[0] a path) in work_dir through jobs/io/child_process.h; killed with SIGKILL after
+// timeout_s. std::runtime_error if the process cannot be created; exit code 127 if the program cannot
+// be executed, 126 if work_dir cannot be entered (the reason in `output`).
 ProcessOutcome run_process(const std::vector<std::string>& argv, const std::string& work_dir, double timeout_s);
 
 // pngcairo if `gnuplot -e "set terminal pngcairo"` succeeds, else the libgd png terminal.

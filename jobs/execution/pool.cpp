@@ -13,6 +13,7 @@
 #include "db/fit_store.h"
 #include "db/job_queue.h"
 #include "db/sqlite.h"
+#include "jobs/io/child_process.h"
 #include "jobs/io/clock.h"
 #include "jobs/execution/worker.h"
 
@@ -55,15 +56,9 @@ std::string LocalProcessBackend::submit(const ExecutionRequest& request) {
     args.push_back(std::to_string(request.max_jobs));
   }
   args.insert(args.end(), extra_args_.begin(), extra_args_.end());
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error(std::string("fork failed: ") + ::strerror(errno));
-  if (pid == 0) {
-    ::execv(argv[0], argv.data());
-    _exit(127);
-  }
+  ChildOptions child;
+  child.output = ChildOptions::Output::inherited;  // the worker's own messages go where ours go
+  const pid_t pid = spawn_child(args, child);      // ChildProcessError if it cannot be started
   const std::string id = std::to_string(pid);
   children_[id] = Child{pid, false, std::nullopt};
   return id;
@@ -74,14 +69,15 @@ ExecutionStatus LocalProcessBackend::on_exit(Child& child, int wait_status) {
   st.external_id = std::to_string(child.pid);
   const std::string worker_id = local_worker_id(child.pid);
   db::FailureReport report;
-  if (WIFSIGNALED(wait_status)) {
-    st.signal = WTERMSIG(wait_status);
+  const ChildEnd end = decode_wait_status(wait_status);
+  if (end.signal != 0) {
+    st.signal = end.signal;
     st.message = "worker " + worker_id + " killed by signal " + std::to_string(*st.signal) + " (" +
                  ::strsignal(*st.signal) + ")";
     report.failure_class = db::FailureClass::crash;
     report.signal = st.signal;
   } else {
-    st.exit_code = WEXITSTATUS(wait_status);
+    st.exit_code = end.exit_code;
     st.message = "worker " + worker_id + " exited with code " + std::to_string(*st.exit_code);
     if (*st.exit_code > 128 && *st.exit_code <= 128 + 64 && !child.cancelled) {
       const int sig = *st.exit_code - 128;

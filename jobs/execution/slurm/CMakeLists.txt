@@ -8,7 +8,6 @@ add_library(sievebench_slurm STATIC
   jobcomp_parse.cpp
   json_reader.cpp
   manifest.cpp
-  process_runner.cpp
   result_file.cpp
   run_result_json.cpp
   run_task.cpp

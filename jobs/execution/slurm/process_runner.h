@@ -1,11 +1,14 @@
-// Runs a program with an argv vector (fork + execvpe, never a shell) and captures its output.
-// Used for sbatch, squeue, sacct, scancel and scontrol, whose exit status matters as much as stdout.
+// The Slurm client tools (sbatch, squeue, sacct, scancel, scontrol) as child processes
+// (jobs/io/child_process.h): argv looked up in PATH, never a shell, their own process group (a
+// timeout kills what they started), stdout and stderr captured apart, since the exit status matters
+// as much as stdout.
 #pragma once
 
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "jobs/io/child_process.h"
 
 namespace sievebench::jobs::slurm {
 
@@ -16,26 +19,19 @@ struct ProcessOptions {
   double timeout_s = 120.0;
 };
 
-struct ProcessResult {
-  int exit_code = -1;    // exit status when the child exited (signal == 0), else -1
-  int signal = 0;        // terminating signal, 0 when the child exited
-  bool timed_out = false;
-  std::string stdout_text;
-  std::string stderr_text;
-  bool ok() const { return !timed_out && signal == 0 && exit_code == 0; }
-};
-
+using ProcessResult = ChildResult;
 // Thrown when the program cannot be started at all (not found, not executable, fork failure).
-class ProcessError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using ProcessError = ChildProcessError;
 
-// argv[0] is looked up in PATH. The child gets its own process group and stdin from /dev/null.
-// Returns after the child has exited and both output pipes are closed.
-ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOptions& options = {});
-
-// "sbatch exited with 1: <first stderr line>" / "... killed by signal 9" / "... timed out after 5 s".
-std::string describe_failure(const std::vector<std::string>& argv, const ProcessResult& result);
+// Returns after the child has exited and both output pipes are closed. describe_failure
+// (jobs/io/child_process.h) gives "sbatch exited with 1: <first stderr line>".
+inline ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOptions& options = {}) {
+  ChildOptions o;
+  o.env = options.env;
+  o.search_path = true;
+  o.own_process_group = true;
+  o.timeout_s = options.timeout_s;
+  return run_child(argv, o);
+}
 
 }  // namespace sievebench::jobs::slurm
