@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include "db/records.h"
+
 namespace sievebench::db {
 namespace {
 
@@ -331,13 +333,39 @@ WHERE f.status IN ('ok', 'at_bound', 'ambiguous') AND p.type IN ('real', 'intege
 GROUP BY j.sweep_id, json_remove(j.params_json, '$.run.seed'), f.scope, f.model, p.key;
 )sql";
 
-const std::vector<std::string_view> kScripts{kV1, kHardening, kParameterSpreadView};
+// Failure vocabulary: the failure_classes rows are generated from db/records.h kFailureClasses (the
+// one definition of the classes every backend records), with each class's meaning as a column. An
+// upsert, so the rows of version 1 get their meaning and the table's retry policy (timeout is not
+// retried: a deterministic run without checkpoints would stop at the same limit again).
+std::string failure_vocabulary_sql() {
+  auto quoted = [](std::string_view text) {
+    std::string out = "'";
+    for (char ch : text) out += ch == '\'' ? std::string("''") : std::string(1, ch);
+    return out + "'";
+  };
+  std::string sql =
+      "ALTER TABLE failure_classes ADD COLUMN meaning TEXT NOT NULL DEFAULT '';\n"
+      "INSERT INTO failure_classes (name, retryable_default, meaning) VALUES\n";
+  for (std::size_t i = 0; i < kFailureClasses.size(); ++i) {
+    const FailureClassInfo& f = kFailureClasses[i];
+    sql += "  (" + quoted(f.name) + ", " + (f.retryable ? "1" : "0") + ", " + quoted(f.meaning) + ")" +
+           (i + 1 < kFailureClasses.size() ? ",\n" : "\n");
+  }
+  sql += "ON CONFLICT (name) DO UPDATE SET retryable_default = excluded.retryable_default, meaning = excluded.meaning;\n";
+  return sql;
+}
+
+const std::vector<std::string_view>& scripts() {
+  static const std::string failure_vocabulary = failure_vocabulary_sql();
+  static const std::vector<std::string_view> all{kV1, kHardening, kParameterSpreadView, failure_vocabulary};
+  return all;
+}
 
 }  // namespace
 
-const std::vector<std::string_view>& migration_scripts() { return kScripts; }
+const std::vector<std::string_view>& migration_scripts() { return scripts(); }
 
-int latest_schema_version() { return static_cast<int>(kScripts.size()); }
+int latest_schema_version() { return static_cast<int>(scripts().size()); }
 
 int schema_version(Connection& c) {
   auto st = c.cached("PRAGMA user_version");
@@ -358,7 +386,7 @@ int migrate(Connection& c) {
       tx.commit();
       return v;
     }
-    c.exec(kScripts[static_cast<std::size_t>(v)]);
+    c.exec(scripts()[static_cast<std::size_t>(v)]);
     c.exec("PRAGMA user_version = " + std::to_string(v + 1));
     tx.commit();
   }

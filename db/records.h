@@ -40,22 +40,66 @@ enum class JobState { queued, running, done, failed, cancelled };
 inline constexpr std::array<std::string_view, 5> kJobStateNames{"queued", "running", "done", "failed",
                                                                 "cancelled"};
 
-// Why an attempt ended unsuccessfully.
+// Why an attempt ended unsuccessfully: the one failure vocabulary of every backend (local workers,
+// the process pool, Slurm). kFailureClasses is its only definition: the names the database stores,
+// what each means, and whether a failure of that class is retried automatically while attempts
+// remain. The failure_classes table (db/migrations.cpp) is generated from it.
 enum class FailureClass {
-  invalid_scene,   // scene rejected by validation (not retryable)
-  unstable,        // solver instability / divergence (not retryable)
-  timeout,         // wall-time limit hit
-  crash,           // worker process died from a signal
+  invalid_scene,
+  unstable,
+  timeout,
+  crash,
   out_of_memory,
-  lease_expired,   // no heartbeat within the lease (worker lost, hung or killed)
-  node_failure,    // cluster node lost / preempted
-  missing_result,  // the task ended but its result manifest is absent or unreadable
+  lease_expired,
+  node_failure,
+  missing_result,
   cancelled,
-  error,           // anything else (exception, non-zero exit)
+  error,
 };
-inline constexpr std::array<std::string_view, 10> kFailureClassNames{
-    "invalid_scene", "unstable", "timeout", "crash", "out_of_memory", "lease_expired",
-    "node_failure", "missing_result", "cancelled", "error"};
+
+struct FailureClassInfo {
+  FailureClass value;
+  std::string_view name;     // stored text (jobs.failure_class, attempts.failure_class)
+  bool retryable;            // retried by default (callers of db::fail may override)
+  std::string_view meaning;  // one sentence, also stored in failure_classes.meaning
+};
+
+// Retry policy (queue-and-slurm.md §1.5): transient infrastructure failures retry; bad input,
+// solver divergence, user cancellation and time limits do not (a DEM run is deterministic and has
+// no checkpoints, so a rerun would stop at the same limit again).
+inline constexpr std::array<FailureClassInfo, 10> kFailureClasses{{
+    {FailureClass::invalid_scene, "invalid_scene", false, "the scene was rejected by parsing or validation"},
+    {FailureClass::unstable, "unstable", false, "the solver reported an instability (overlap or divergence)"},
+    {FailureClass::timeout, "timeout", false,
+     "the wall-time limit was reached (the case's time_limit_s, a Slurm TIMEOUT/DEADLINE or its --signal warning)"},
+    {FailureClass::crash, "crash", true, "the process running the attempt was ended by a signal"},
+    {FailureClass::out_of_memory, "out_of_memory", true, "std::bad_alloc, or Slurm OUT_OF_MEMORY"},
+    {FailureClass::lease_expired, "lease_expired", true,
+     "no heartbeat within the lease: the worker was lost, hung or killed"},
+    {FailureClass::node_failure, "node_failure", true,
+     "the cluster node failed, did not boot or the task was preempted (Slurm NODE_FAIL, BOOT_FAIL, PREEMPTED)"},
+    {FailureClass::missing_result, "missing_result", true,
+     "the task ended without a valid result file (COMPLETED without one, or lost to every Slurm source)"},
+    {FailureClass::cancelled, "cancelled", false, "cancelled by a user (sievebench cancel, scancel)"},
+    {FailureClass::error, "error", true, "anything else: an exception, a non-zero exit code, an unknown state"},
+}};
+
+namespace detail {
+constexpr std::array<std::string_view, kFailureClasses.size()> failure_class_names() {
+  std::array<std::string_view, kFailureClasses.size()> out{};
+  for (std::size_t i = 0; i < kFailureClasses.size(); ++i) out[i] = kFailureClasses[i].name;
+  return out;
+}
+constexpr bool failure_table_in_enum_order() {
+  for (std::size_t i = 0; i < kFailureClasses.size(); ++i) {
+    if (static_cast<std::size_t>(kFailureClasses[i].value) != i) return false;
+  }
+  return true;
+}
+}  // namespace detail
+static_assert(detail::failure_table_in_enum_order(), "kFailureClasses rows must follow the enum order");
+inline constexpr std::array<std::string_view, kFailureClasses.size()> kFailureClassNames =
+    detail::failure_class_names();
 
 // Outcome of one attempt row; `running` while the attempt is open (ended_at IS NULL).
 enum class AttemptOutcome { running, done, failed, released, cancelled };
@@ -88,25 +132,8 @@ constexpr std::optional<AttemptOutcome> parse_attempt_outcome(std::string_view t
   return detail::parse_enum<AttemptOutcome>(kAttemptOutcomeNames, t);
 }
 
-// Default retry policy (queue-and-slurm.md §1.5): transient infrastructure failures retry; bad
-// input, solver divergence and user cancellation never do. Callers of db::fail may override.
-constexpr bool default_retryable(FailureClass f) {
-  switch (f) {
-    case FailureClass::timeout:
-    case FailureClass::crash:
-    case FailureClass::out_of_memory:
-    case FailureClass::lease_expired:
-    case FailureClass::node_failure:
-    case FailureClass::missing_result:
-    case FailureClass::error:
-      return true;
-    case FailureClass::invalid_scene:
-    case FailureClass::unstable:
-    case FailureClass::cancelled:
-      return false;
-  }
-  return false;
-}
+// The table's retry policy of a class.
+constexpr bool default_retryable(FailureClass f) { return kFailureClasses[static_cast<std::size_t>(f)].retryable; }
 
 // ---- submit ---------------------------------------------------------------------------------------
 

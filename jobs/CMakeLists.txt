@@ -58,6 +58,7 @@ target_link_libraries(sievebench_jobs_charts
   PRIVATE sievebench_warnings)
 
 add_library(sievebench_jobs_execution STATIC
+  execution/attempt.cpp
   execution/fake_run.cpp
   execution/pool.cpp
   execution/service.cpp

@@ -5,8 +5,9 @@
 #include <chrono>
 #include <exception>
 #include <new>
-#include <sstream>
 #include <thread>
+#include <type_traits>
+#include <variant>
 #include <utility>
 
 #include <nlohmann/json.hpp>
@@ -15,10 +16,7 @@
 #include "db/job_queue.h"
 #include "db/sweep_store.h"
 #include "db/migrations.h"
-#include "jobs/documents/convert.h"
 #include "jobs/analysis/fit_stage.h"
-#include "jobs/io/problem.h"
-#include "jobs/documents/scene_json.h"
 
 namespace sievebench::jobs {
 namespace {
@@ -34,8 +32,6 @@ JobReport report(const db::ClaimedJob& job, JobOutcome outcome, std::optional<db
   r.message = std::move(message);
   return r;
 }
-
-enum class StopCause { none, shutdown, timeout, lease_lost };
 
 }  // namespace
 
@@ -100,39 +96,22 @@ JobReport Worker::finish_failed(const db::ClaimedJob& job, db::FailureClass cls,
 
 JobReport Worker::process_job(const db::ClaimedJob& job) {
   const double start_s = clock_.now_s();
-  const std::optional<double> limit_s = job.time_limit_s ? job.time_limit_s : o_.default_time_limit_s;
-  solver::Scene scene;
-  try {
-    scene = parse_scene_text(job.params_json);
-  } catch (const ProblemsError& e) {
-    return finish_failed(job, db::FailureClass::invalid_scene, e.what(), false);
-  } catch (const std::bad_alloc&) {
-    return finish_failed(job, db::FailureClass::out_of_memory, "out of memory while parsing the scene", true);
-  } catch (const std::exception& e) {
-    return finish_failed(job, db::FailureClass::invalid_scene, e.what(), false);
-  }
-
-  StopCause cause = StopCause::none;
   double next_heartbeat_s = start_s + o_.lease_s / 3.0;
-  double last_fraction = 0.0;
-  solver::RunHooks hooks;
-  hooks.progress_every_steps = o_.progress_every_steps;
-  hooks.on_progress = [&](const solver::Progress& p) {
+  AttemptContext ctx;
+  ctx.run = run_;
+  ctx.clock = &clock_;
+  ctx.time_limit_s = job.time_limit_s ? job.time_limit_s : o_.default_time_limit_s;
+  ctx.progress_every_steps = o_.progress_every_steps;
+  ctx.db_path = c_.path();
+  ctx.resolutions = &resolutions_;
+  // Shutdown requests and the fenced heartbeat (every lease_s / 3 of Clock time).
+  ctx.stop = [&](const solver::Progress& p) -> std::optional<StopRequest> {
+    if (stop_requested()) return StopRequest{StopRequest::Kind::release, "released on shutdown"};
     const double now = clock_.now_s();
-    last_fraction = p.fraction;
-    if (stop_requested()) {
-      cause = StopCause::shutdown;
-      return false;
-    }
-    if (limit_s && now - start_s > *limit_s) {
-      cause = StopCause::timeout;
-      return false;
-    }
     if (now >= next_heartbeat_s) {
       try {
         if (!db::heartbeat(c_, job.id, job.attempt, o_.identity.worker_id, o_.lease_s, p.fraction, now)) {
-          cause = StopCause::lease_lost;
-          return false;
+          return StopRequest{StopRequest::Kind::lease_lost, "lease lost (reclaimed or cancelled)"};
         }
         next_heartbeat_s = now + o_.lease_s / 3.0;
       } catch (const db::DbError&) {
@@ -140,125 +119,66 @@ JobReport Worker::process_job(const db::ClaimedJob& job) {
         // try again at the next progress call.
       }
     }
-    return true;
+    return std::nullopt;
   };
 
-  std::optional<ResolutionChoice> resolution;
-  if (scene.run.resolution) {
-    try {
-      const std::string family = resolution_family_key(scene);
-      auto it = resolutions_.find(family);
-      if (it == resolutions_.end()) {
-        it = resolutions_.emplace(family, resolve_auto(scene, c_.path(), run_, hooks)).first;
-        resolution = it->second;
-      } else {
-        // Same family, other seed: the stored choice's knob values applied to this scene.
-        resolution = it->second;
-        solver::Scene base = scene;
-        base.run.resolution.reset();
-        resolution->scene = apply_setting(base, resolution->setting);
-        resolution->pilot_cpu_s = 0.0;
-        resolution->pilot_runs = 0;
-        resolution->reason += " (pilot reused from an earlier job of the same scene family)";
-      }
-      scene = resolution->scene;
-    } catch (const ProblemsError& e) {
-      return finish_failed(job, db::FailureClass::invalid_scene, std::string("resolution: ") + e.what(), false);
-    } catch (const std::bad_alloc&) {
-      return finish_failed(job, db::FailureClass::out_of_memory, "out of memory in the resolution pilot", true);
-    } catch (const std::exception& e) {
-      if (cause != StopCause::none) {
-        // Timeout / shutdown / lease loss during the pilot: handled below like a stopped run.
-      } else {
-        return finish_failed(job, db::FailureClass::error, std::string("resolution failed: ") + e.what(), false);
-      }
-    }
-  }
+  AttemptOutcome outcome = run_attempt(job.params_json, ctx);
+  return std::visit(
+      [&](auto& o) -> JobReport {
+        using T = std::decay_t<decltype(o)>;
+        if constexpr (std::is_same_v<T, AttemptFailure>) {
+          return finish_failed(job, o.failure_class, o.message, o.retryable);
+        } else if constexpr (std::is_same_v<T, AttemptStopped>) {
+          return finish_stopped(job, o.kind);
+        } else {
+          return store_run(job, o);
+        }
+      },
+      outcome);
+}
 
-  solver::RunResult result;
-  try {
-    if (cause != StopCause::none) {
-      result.stop_reason = solver::StopReason::stopped_by_hook;
-    } else {
-      result = run_(scene, hooks);
-    }
-  } catch (const solver::SceneError& e) {
-    std::string msg = e.what();
-    for (const auto& p : e.problems()) msg += "\n" + p.path + ": " + p.message;
-    return finish_failed(job, db::FailureClass::invalid_scene, msg, false);
-  } catch (const std::bad_alloc&) {
-    return finish_failed(job, db::FailureClass::out_of_memory, "out of memory (std::bad_alloc) in the run", true);
-  } catch (const std::exception& e) {
-    return finish_failed(job, db::FailureClass::error, std::string("run failed: ") + e.what(), true);
-  } catch (...) {
-    return finish_failed(job, db::FailureClass::error, "run failed with a non-standard exception", true);
-  }
-
-  const double now = clock_.now_s();
-  // A run that completed although the hook asked it to stop (the request came after its last
-  // step) is stored like any other.
-  if (result.stop_reason != solver::StopReason::stopped_by_hook) cause = StopCause::none;
-  switch (cause) {
-    case StopCause::shutdown: {
+JobReport Worker::finish_stopped(const db::ClaimedJob& job, StopRequest::Kind kind) {
+  switch (kind) {
+    case StopRequest::Kind::release: {
       JobReport rep = report(job, JobOutcome::released, std::nullopt, "released on shutdown");
       try {
-        if (!db::release(c_, job.id, job.attempt, o_.identity.worker_id, now)) rep.outcome = JobOutcome::lease_lost;
+        if (!db::release(c_, job.id, job.attempt, o_.identity.worker_id, clock_.now_s())) {
+          rep.outcome = JobOutcome::lease_lost;
+        }
       } catch (const std::exception& e) {
         rep.outcome = JobOutcome::abandoned;
         rep.message = std::string("release failed: ") + e.what();
       }
       return rep;
     }
-    case StopCause::timeout: {
-      std::ostringstream msg;
-      msg << "wall-time limit " << seconds_text(*limit_s) << " exceeded after " << seconds_text(now - start_s)
-          << " at " << static_cast<int>(100.0 * last_fraction) << "% of the run";
-      return finish_failed(job, db::FailureClass::timeout, msg.str(), false);
-    }
-    case StopCause::lease_lost:
-      return report(job, JobOutcome::lease_lost, std::nullopt, "lease lost (reclaimed or cancelled)");
-    case StopCause::none: break;
+    case StopRequest::Kind::lease_lost:
+    case StopRequest::Kind::timeout:  // never a stop: run_attempt makes it a timeout failure
+      break;
   }
-  if (result.stop_reason == solver::StopReason::unstable) {
-    return finish_failed(job, db::FailureClass::unstable, instability_message(result), false);
-  }
-  if (result.stop_reason == solver::StopReason::stopped_by_hook) {
-    return finish_failed(job, db::FailureClass::error, "run stopped without a request from the worker", true);
-  }
-  std::optional<db::RunId> run_id;
+  return report(job, JobOutcome::lease_lost, std::nullopt, "lease lost (reclaimed or cancelled)");
+}
+
+JobReport Worker::store_run(const db::ClaimedJob& job, const AttemptRun& run) {
+  StoredAttempt stored;
   try {
-    RunProvenance prov{job.case_key, static_cast<std::uint64_t>(job.seed), o_.identity.worker_id, o_.solver_name};
-    db::RunRecord record = to_run_record(result, prov);
-    if (resolution) {
-      nlohmann::json diag = nlohmann::json::parse(record.diagnostics_json);
-      diag["resolution"] = resolution->to_json();
-      record.diagnostics_json = diag.dump();
-    }
-    run_id = db::complete(c_, job.id, job.attempt, o_.identity.worker_id, record, clock_.now_s());
-    if (!run_id) {
-      return report(job, JobOutcome::lease_lost, std::nullopt, "lease lost before the result was stored");
-    }
+    const RunProvenance prov{job.case_key, static_cast<std::uint64_t>(job.seed), o_.identity.worker_id,
+                             o_.solver_name};
+    std::optional<nlohmann::json> resolution;
+    if (run.resolution) resolution = run.resolution->to_json();
+    const db::RunRecord record = attempt_run_record(run.result, prov, resolution);
+    stored = store_attempt(c_, AttemptFence{job.id, job.attempt, o_.identity.worker_id}, record, clock_.now_s(),
+                           o_.fit_after_run, FitInputs{job.params_json, job.fit_models_json});
   } catch (const std::bad_alloc&) {
     return finish_failed(job, db::FailureClass::out_of_memory, "out of memory while storing the result", true);
   } catch (const std::exception& e) {
     return finish_failed(job, db::FailureClass::error, std::string("storing the result failed: ") + e.what(), true);
   }
+  if (!stored.run) return report(job, JobOutcome::lease_lost, std::nullopt, "lease lost before the result was stored");
   JobReport rep = report(job, JobOutcome::done, std::nullopt, {});
-  if (o_.fit_after_run) fit_stored_run(job, *run_id, rep);
+  rep.n_fits = stored.n_fits;
+  rep.fit_wall_time_s = stored.fit_wall_time_s;
+  rep.fit_error = stored.fit_error;
   return rep;
-}
-
-void Worker::fit_stored_run(const db::ClaimedJob& job, db::RunId run, JobReport& rep) {
-  const auto t0 = std::chrono::steady_clock::now();
-  try {
-    const RunFitReport fit = fit_run(c_, run, job.params_json, job.fit_models_json);
-    rep.n_fits = fit.n_written;
-  } catch (const std::exception& e) {
-    rep.fit_error = std::string("fitting stopped: ") + e.what();
-  } catch (...) {
-    rep.fit_error = "fitting stopped by a non-standard exception";
-  }
-  rep.fit_wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 Worker::PendingFitOutcome Worker::fit_pending_run() {

@@ -1,17 +1,15 @@
-// The worker loop: claim -> parse scene -> run (heartbeating the fenced lease) -> store | fail.
+// The worker loop: claim -> run_attempt (jobs/execution/attempt.h; the stop probe heartbeats the
+// fenced lease) -> store | fail.
 //
 // Contract (design.md §6, queue-and-slurm.md §1):
 // * Every db call carries the fence (job id, attempt, worker id); a worker that lost its lease
 //   (reaped after expiry, cancelled) stops the run at the next progress call and writes nothing.
 // * A successful run is stored by db::complete in one transaction (runs + classes + samples +
 //   passages + job done). Nothing is ever half-written.
-// * Failure classes: scene rejected by parse/validation -> invalid_scene; StopReason::unstable ->
-//   unstable (message: cause, time, particle); wall time above the job's limit -> timeout;
-//   std::bad_alloc -> out_of_memory; any other exception -> error. invalid_scene, unstable and
-//   timeout are not retried (a DEM run is deterministic and there are no checkpoints, so a rerun
-//   would fail the same way); out_of_memory and error are retried after retry_delay_s while
-//   attempts remain.
-// * The run's fitting follows db::complete on the same worker (the run is fits_pending meanwhile);
+// * Failure classes and messages are run_attempt's (jobs/execution/attempt.h), the same as on Slurm;
+//   retried or not by the failure table's policy (db/records.h kFailureClasses), after retry_delay_s
+//   while attempts remain.
+// * The run's fitting follows db::complete on the same worker (store_attempt) (the run is fits_pending meanwhile);
 //   a worker killed while fitting leaves it pending and an idle worker completes it (run_loop).
 // * A stop request (SIGINT/SIGTERM via `stop`) ends the run at its next progress call and
 //   releases the job (db::release: back to queued, the attempt budget given back).
@@ -33,6 +31,7 @@
 #include "db/records.h"
 #include "db/sqlite.h"
 #include "jobs/analysis/auto_resolution.h"
+#include "jobs/execution/attempt.h"
 #include "jobs/io/clock.h"
 #include "solver/simulation.h"
 
@@ -100,7 +99,8 @@ class Worker {
 
  private:
   bool stop_requested() const { return stop_ != nullptr && stop_->load(); }
-  void fit_stored_run(const db::ClaimedJob& job, db::RunId run, JobReport& rep);  // never throws
+  JobReport store_run(const db::ClaimedJob& job, const AttemptRun& run);             // never throws
+  JobReport finish_stopped(const db::ClaimedJob& job, StopRequest::Kind kind);       // never throws
   enum class PendingFitOutcome { none, fitted, failed };
   PendingFitOutcome fit_pending_run();  // claims and fits one pending run. Never throws.
   JobReport finish_failed(const db::ClaimedJob& job, db::FailureClass cls, const std::string& message,
@@ -112,9 +112,9 @@ class Worker {
   WorkerOptions o_;
   const std::atomic<bool>* stop_;
   std::function<void(double)> sleep_;
-  // Automatic resolutions chosen so far, by jobs::resolution_family_key: a sweep's replicates
-  // share one pilot study per worker process (jobs/analysis/auto_resolution.h).
-  std::map<std::string, ResolutionChoice> resolutions_;
+  // Automatic resolutions chosen so far: a sweep's replicates share one pilot study per worker
+  // process (jobs/execution/attempt.h).
+  ResolutionCache resolutions_;
 };
 
 // A worker process's whole life on the database at `db_path` (which must exist and is migrated if

@@ -12,3 +12,4 @@ sievebench_add_test(db_study_queries_test LABELS unit SOURCES study_queries_test
 add_executable(sievebench_db_queue_bench queue_bench.cpp)
 target_link_libraries(sievebench_db_queue_bench PRIVATE sievebench::db sievebench_test_support sievebench_warnings)
 sievebench_add_test(db_ownership_test LABELS unit SOURCES ownership_test.cpp LIBS sievebench::db)
+sievebench_add_test(db_failure_classes_test LABELS unit SOURCES failure_classes_test.cpp LIBS sievebench::db)

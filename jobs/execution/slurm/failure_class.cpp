@@ -1,25 +1,9 @@
 #include "jobs/execution/slurm/failure_class.h"
 
-#include <array>
 #include <sstream>
-#include <utility>
 
 namespace sievebench::jobs::slurm {
 namespace {
-
-constexpr std::array<std::pair<FailureClass, std::string_view>, 11> kNames{{
-    {FailureClass::timeout, "timeout"},
-    {FailureClass::out_of_memory, "out_of_memory"},
-    {FailureClass::cancelled, "cancelled"},
-    {FailureClass::crash, "crash"},
-    {FailureClass::error, "error"},
-    {FailureClass::node_fail, "node_fail"},
-    {FailureClass::preempted, "preempted"},
-    {FailureClass::missing_result, "missing_result"},
-    {FailureClass::lost, "lost"},
-    {FailureClass::invalid_scene, "invalid_scene"},
-    {FailureClass::unstable, "unstable"},
-}};
 
 std::string describe(const TaskRecord& r) {
   std::ostringstream s;
@@ -38,36 +22,12 @@ std::string describe(const TaskRecord& r) {
 
 }  // namespace
 
-std::string_view to_string(FailureClass failure) {
-  for (const auto& [value, name] : kNames) {
-    if (value == failure) return name;
-  }
-  return "error";
-}
-
-std::optional<FailureClass> parse_failure_class(std::string_view text) {
-  for (const auto& [value, name] : kNames) {
-    if (name == text) return value;
-  }
-  return std::nullopt;
-}
-
-bool is_retryable(FailureClass failure) {
-  switch (failure) {
-    case FailureClass::timeout: case FailureClass::node_fail: case FailureClass::preempted:
-    case FailureClass::lost: case FailureClass::missing_result:
-      return true;
-    default:
-      return false;
-  }
-}
-
 TaskVerdict classify(const TaskRecord& record, int clean_timeout_exit_code) {
   TaskVerdict v;
   v.message = describe(record);
   if (!is_terminal(record.state)) {
     v.kind = record.state == SlurmState::unknown ? TaskVerdict::Kind::failed : TaskVerdict::Kind::active;
-    if (v.kind == TaskVerdict::Kind::failed) v.failure = FailureClass::error;
+    if (v.kind == TaskVerdict::Kind::failed) v.failure = db::FailureClass::error;
     return v;
   }
   v.kind = TaskVerdict::Kind::failed;
@@ -75,40 +35,37 @@ TaskVerdict classify(const TaskRecord& record, int clean_timeout_exit_code) {
   switch (record.state) {
     case SlurmState::completed:
       if (record.signal != 0) {
-        v.failure = FailureClass::crash;
+        v.failure = db::FailureClass::crash;
       } else if (record.exit_code == 0) {
         v.kind = TaskVerdict::Kind::finished;
       } else {
-        v.failure = clean_timeout ? FailureClass::timeout : FailureClass::error;
+        v.failure = clean_timeout ? db::FailureClass::timeout : db::FailureClass::error;
       }
       break;
     case SlurmState::timeout: case SlurmState::deadline:
-      v.failure = FailureClass::timeout;
+      v.failure = db::FailureClass::timeout;
       break;
     case SlurmState::out_of_memory:
-      v.failure = FailureClass::out_of_memory;
+      v.failure = db::FailureClass::out_of_memory;
       break;
     case SlurmState::cancelled: case SlurmState::revoked:
-      v.failure = FailureClass::cancelled;
+      v.failure = db::FailureClass::cancelled;
       break;
-    case SlurmState::node_fail: case SlurmState::boot_fail:
-      v.failure = FailureClass::node_fail;
-      break;
-    case SlurmState::preempted:
-      v.failure = FailureClass::preempted;
+    case SlurmState::node_fail: case SlurmState::boot_fail: case SlurmState::preempted:
+      v.failure = db::FailureClass::node_failure;
       break;
     case SlurmState::failed:
       if (record.signal != 0) {
-        v.failure = FailureClass::crash;
+        v.failure = db::FailureClass::crash;
       } else {
-        v.failure = clean_timeout ? FailureClass::timeout : FailureClass::error;
+        v.failure = clean_timeout ? db::FailureClass::timeout : db::FailureClass::error;
       }
       break;
     default:
-      v.failure = FailureClass::error;
+      v.failure = db::FailureClass::error;
       break;
   }
-  if (clean_timeout && v.failure == FailureClass::timeout && record.state != SlurmState::timeout) {
+  if (clean_timeout && v.failure == db::FailureClass::timeout && record.state != SlurmState::timeout) {
     v.message += ": clean timeout recorded by the task";
   }
   return v;
@@ -128,7 +85,7 @@ CaseOutcome resolve_case(const TaskVerdict& task, bool result_valid, std::string
     out.failure = task.failure;
     out.message = task.message;
   } else {
-    out.failure = FailureClass::missing_result;
+    out.failure = db::FailureClass::missing_result;
     out.message = task.message;
   }
   if (!result_problem.empty()) out.message += "; " + std::string(result_problem);

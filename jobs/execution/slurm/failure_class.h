@@ -6,31 +6,16 @@
 #include <string>
 #include <string_view>
 
+#include "db/records.h"
 #include "jobs/execution/slurm/task_record.h"
 
 namespace sievebench::jobs::slurm {
 
-// Failure classes as stored in the queue's failure_class column (to_string gives the stored text).
-enum class FailureClass {
-  timeout,         // TIMEOUT / DEADLINE, or the task recorded a clean timeout (kCleanTimeoutExitCode)
-  out_of_memory,   // OUT_OF_MEMORY (needs a cgroup-enforcing cluster; a bare SIGKILL is a crash)
-  cancelled,       // CANCELLED [by uid], REVOKED
-  crash,           // ended by a signal (exit status "0:N", N > 0)
-  error,           // non-zero exit code, SPECIAL_EXIT, or a state we do not know
-  node_fail,       // NODE_FAIL, BOOT_FAIL
-  preempted,       // PREEMPTED
-  missing_result,  // scheduler said COMPLETED 0:0 but no valid result file
-  lost,            // neither the scheduler nor the result directory knows the task (decided by the poller)
-  invalid_scene,   // recorded by run-task: the case's scene was rejected
-  unstable,        // recorded by run-task: the solver reported an instability
-};
-
-std::string_view to_string(FailureClass failure);
-std::optional<FailureClass> parse_failure_class(std::string_view text);
-
-// Worth retrying automatically: the cause lies in the machine, not in the case.
-bool is_retryable(FailureClass failure);
-
+// Failures are classified in the queue's one vocabulary, db::FailureClass (db/records.h
+// kFailureClasses: names, meanings, retry policy). Slurm states map to it in classify():
+// TIMEOUT/DEADLINE -> timeout, OUT_OF_MEMORY -> out_of_memory, CANCELLED/REVOKED -> cancelled,
+// a signal -> crash, NODE_FAIL/BOOT_FAIL/PREEMPTED -> node_failure, a non-zero exit, SPECIAL_EXIT or
+// an unknown state -> error; a COMPLETED task without a valid result file -> missing_result.
 // Exit code with which `sievebench run-task` ends after the --signal warning ahead of the time
 // limit made it record a clean timeout (124 as GNU timeout(1)).
 inline constexpr int kCleanTimeoutExitCode = 124;
@@ -42,7 +27,7 @@ struct TaskVerdict {
     failed,     // terminal failure: `failure` says why
   };
   Kind kind = Kind::active;
-  std::optional<FailureClass> failure;
+  std::optional<db::FailureClass> failure;
   std::string message;  // e.g. "Slurm FAILED, exit code 3 (job 12_3, raw 15)"
 };
 
@@ -50,7 +35,7 @@ TaskVerdict classify(const TaskRecord& record, int clean_timeout_exit_code = kCl
 
 struct CaseOutcome {
   bool succeeded = false;
-  std::optional<FailureClass> failure;
+  std::optional<db::FailureClass> failure;
   std::string message;
 };
 

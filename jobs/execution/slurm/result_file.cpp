@@ -44,7 +44,9 @@ void write_case_result(const std::filesystem::path& dir, const CaseResult& resul
                     {"solver_git_hash", result.solver_git_hash},
                     {"solver", result.solver},
                     {"result", run_result_to_json(result.run)}};
-  const std::string bytes = doc.dump() + "\n";
+  json full = doc;
+  if (result.resolution) full["resolution"] = *result.resolution;
+  const std::string bytes = full.dump() + "\n";
   const std::string name = result_file_name(result.case_key, result.attempt);
   write_file_atomic(dir / name, bytes);
   const json marker = {{"format_version", kResultFormatVersion},
@@ -61,7 +63,8 @@ void write_case_failure(const std::filesystem::path& dir, const RecordedFailure&
                     {"attempt", f.attempt},
                     {"job_id", f.job_id},
                     {"failure_class", std::string(to_string(f.failure_class))},
-                    {"message", f.message}};
+                    {"message", f.message},
+                    {"retryable", f.retryable}};
   write_file_atomic(dir / failure_file_name(f.case_key, f.attempt), doc.dump() + "\n");
 }
 
@@ -98,16 +101,21 @@ ResultRead read_case_files(const std::filesystem::path& dir, std::string_view ca
     try {
       const json doc = parse_json_file_text(*failed_text, "JSON");
       const JsonReader root(doc, "");
-      root.expect_object({"format_version", "case_key", "attempt", "job_id", "failure_class", "message"});
+      root.expect_object({"format_version", "case_key", "attempt", "job_id", "failure_class", "message", "retryable"});
       check_version(root);
       RecordedFailure f;
       f.case_key = root.at("case_key").as_string();
       f.attempt = root.at("attempt").as_int();
       f.job_id = root.at("job_id").as_int64();
-      const auto cls = parse_failure_class(root.at("failure_class").as_string());
+      const auto cls = db::parse_failure_class(root.at("failure_class").as_string());
       if (!cls) root.at("failure_class").fail("unknown failure class");
       f.failure_class = *cls;
       f.message = root.at("message").as_string();
+      f.retryable = db::default_retryable(*cls);
+      if (root.has("retryable")) {
+        if (!root.at("retryable").raw().is_boolean()) root.at("retryable").fail("must be true or false");
+        f.retryable = root.at("retryable").raw().get<bool>();
+      }
       if (f.case_key != case_key || f.attempt != attempt) {
         return problem(ResultStatus::wrong_case, "'" + failed_path.string() + "' is for case " + f.case_key +
                                                      " attempt " + std::to_string(f.attempt));
@@ -159,13 +167,18 @@ ResultRead read_case_files(const std::filesystem::path& dir, std::string_view ca
   try {
     const json doc = parse_json_file_text(*bytes, "JSON");
     const JsonReader root(doc, "");
-    root.expect_object({"format_version", "case_key", "attempt", "job_id", "solver_git_hash", "solver", "result"});
+    root.expect_object(
+        {"format_version", "case_key", "attempt", "job_id", "solver_git_hash", "solver", "result", "resolution"});
     check_version(root);
     out.case_key = root.at("case_key").as_string();
     out.attempt = root.at("attempt").as_int();
     out.job_id = root.at("job_id").as_int64();
     out.solver_git_hash = root.at("solver_git_hash").as_string();
     out.solver = root.at("solver").as_string();
+    if (root.has("resolution")) {
+      if (!root.at("resolution").raw().is_object()) root.at("resolution").fail("must be an object");
+      out.resolution = root.at("resolution").raw();
+    }
     try {
       out.run = jobs::run_result_from_json(doc.at("result"));
     } catch (const FormatError& e) {

@@ -1,12 +1,14 @@
 // Result of one case of a task, as files in the task's result directory (shared filesystem):
 //   <key>.<attempt>.json    {"format_version": 1, "case_key", "attempt", "job_id", "solver_git_hash",
-//                            "solver", "result": {run_result_json.h layout}}
+//                            "solver", "result": {run_result_json.h layout},
+//                            "resolution": {ResolutionChoice::to_json} only for "resolution": "auto"}
 //                           written atomically (jobs/io/atomic_file.h);
 //   <key>.<attempt>.done    written last (atomically): {"format_version": 1, "result_file",
 //                           "size_bytes", "sha256"} of the result file's bytes;
 //   <key>.<attempt>.failed  instead of both when the task itself recorded why the case failed
 //                           (clean timeout, bad scene, solver exception): {"format_version": 1,
-//                           "case_key", "attempt", "job_id", "failure_class", "message"}.
+//                           "case_key", "attempt", "job_id", "failure_class", "message", "retryable"}
+//                           ("retryable" may be absent: the class's default, db/records.h).
 // The service reads the .done marker first, so a result is only ever seen complete and verified.
 #pragma once
 
@@ -15,6 +17,8 @@
 #include <optional>
 #include <string>
 #include <string_view>
+
+#include <nlohmann/json.hpp>
 
 #include "jobs/execution/slurm/failure_class.h"
 #include "solver/result.h"
@@ -30,14 +34,18 @@ struct CaseResult {
   std::string solver_git_hash;   // sievebench::kGitHash of the build that ran the case
   std::string solver = "dem";    // run function: "dem" (solver::run) or a test double (jobs/documents/convert.h)
   solver::RunResult run;
+  // The automatic resolution chosen for the case (jobs/execution/attempt.h), stored by the service in
+  // runs.diagnostics_json["resolution"] like the local worker's.
+  std::optional<nlohmann::json> resolution;
 };
 
 struct RecordedFailure {
   std::string case_key;
   int attempt = 1;
   std::int64_t job_id = 0;
-  FailureClass failure_class = FailureClass::error;
+  db::FailureClass failure_class = db::FailureClass::error;
   std::string message;
+  bool retryable = false;  // run_attempt's verdict (jobs/execution/attempt.h)
 };
 
 // Writes the result file then its done marker (both atomic). Throws std::invalid_argument for an

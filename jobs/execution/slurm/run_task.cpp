@@ -1,12 +1,11 @@
 #include "jobs/execution/slurm/run_task.h"
 
 #include <chrono>
-#include <new>
-#include <sstream>
+#include <type_traits>
+#include <variant>
 
 #include "jobs/documents/convert.h"
-#include "jobs/io/problem.h"
-#include "jobs/documents/scene_json.h"
+#include "jobs/execution/attempt.h"
 #include "jobs/execution/slurm/failure_class.h"
 #include "jobs/execution/slurm/manifest.h"
 #include "jobs/execution/slurm/result_file.h"
@@ -14,10 +13,13 @@
 namespace sievebench::jobs::slurm {
 namespace {
 
-using SteadyClock = std::chrono::steady_clock;
-
-
-enum class StopCause { none, case_limit, time_warning };
+// Monotonic seconds for the case limits (a wall-clock step on the node must not end a case).
+class SteadyClock final : public Clock {
+ public:
+  double now_s() const override {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
+};
 
 }  // namespace
 
@@ -29,6 +31,8 @@ RunTaskSummary run_task(const std::filesystem::path& manifest_path, const RunTas
   RunTaskSummary sum;
   sum.cases = static_cast<int>(manifest.cases.size());
   auto warned = [&o] { return o.time_warning != nullptr && o.time_warning->load(); };
+  const SteadyClock clock;
+  ResolutionCache resolutions;  // the cases of this task share a pilot per scene family
 
   for (const ManifestCase& c : manifest.cases) {
     const std::string who = "case " + c.case_key.substr(0, 12) + " (job " + std::to_string(c.job_id) + " attempt " +
@@ -40,87 +44,51 @@ RunTaskSummary run_task(const std::filesystem::path& manifest_path, const RunTas
       sum.messages.push_back(who + ": already recorded (" + std::string(to_string(existing.status)) + ")");
       continue;
     }
-    auto record_failure = [&](FailureClass cls, const std::string& message) {
-      write_case_failure(dir, RecordedFailure{c.case_key, c.attempt, c.job_id, cls, message});
-      ++sum.failed;
-      sum.messages.push_back(who + ": " + std::string(to_string(cls)) + ": " + message);
-    };
     if (warned()) {
       sum.timed_out = true;
       break;
     }
 
-    solver::Scene scene;
-    try {
-      scene = parse_scene(c.scene);
-    } catch (const std::bad_alloc&) {
-      record_failure(FailureClass::out_of_memory, "out of memory while parsing the scene");
-      continue;
-    } catch (const std::exception& e) {
-      record_failure(FailureClass::invalid_scene, e.what());
-      continue;
-    }
-
-    const auto start = SteadyClock::now();
-    auto elapsed_s = [&start] { return std::chrono::duration<double>(SteadyClock::now() - start).count(); };
-    StopCause cause = StopCause::none;
-    double last_fraction = 0.0;
-    solver::RunHooks hooks;
-    hooks.progress_every_steps = o.progress_every_steps;
-    hooks.on_progress = [&](const solver::Progress& p) {
-      last_fraction = p.fraction;
-      if (warned()) {
-        cause = StopCause::time_warning;
-        return false;
-      }
-      if (elapsed_s() > c.time_limit_s) {
-        cause = StopCause::case_limit;
-        return false;
-      }
-      return true;
+    AttemptContext ctx;
+    ctx.run = o.run;
+    ctx.clock = &clock;
+    ctx.time_limit_s = c.time_limit_s;
+    ctx.progress_every_steps = o.progress_every_steps;
+    ctx.resolutions = &resolutions;  // no database here: a stored study cannot be read (db_path empty)
+    bool warning_stopped = false;
+    ctx.stop = [&](const solver::Progress&) -> std::optional<StopRequest> {
+      if (!warned()) return std::nullopt;
+      warning_stopped = true;
+      return StopRequest{StopRequest::Kind::timeout, "Slurm time-limit warning (SIGUSR1 from --signal)"};
     };
-
-    solver::RunResult result;
-    try {
-      result = o.run(scene, hooks);
-    } catch (const solver::SceneError& e) {
-      std::string msg = e.what();
-      for (const auto& p : e.problems()) msg += "\n" + p.path + ": " + p.message;
-      record_failure(FailureClass::invalid_scene, msg);
-      continue;
-    } catch (const std::bad_alloc&) {
-      record_failure(FailureClass::out_of_memory, "out of memory (std::bad_alloc) in the run");
-      continue;
-    } catch (const std::exception& e) {
-      record_failure(FailureClass::error, std::string("run failed: ") + e.what());
-      continue;
-    }
-    if (result.stop_reason != solver::StopReason::stopped_by_hook) cause = StopCause::none;
-    const int percent = static_cast<int>(100.0 * last_fraction);
-    if (cause == StopCause::time_warning) {
-      record_failure(FailureClass::timeout, "Slurm time-limit warning (SIGUSR1 from --signal) after " +
-                                                seconds_text(elapsed_s()) + " at " + std::to_string(percent) +
-                                                "% of the run");
+    const double start_s = clock.now_s();
+    AttemptOutcome outcome = run_attempt(c.scene.dump(), ctx);
+    std::visit(
+        [&](auto& out) {
+          using T = std::decay_t<decltype(out)>;
+          if constexpr (std::is_same_v<T, AttemptRun>) {
+            CaseResult r{c.case_key, c.attempt, c.job_id, o.git_hash, o.solver_name, std::move(out.result), {}};
+            if (out.resolution) r.resolution = out.resolution->to_json();
+            write_case_result(dir, r);
+            ++sum.done;
+            sum.messages.push_back(who + ": done in " + seconds_text(clock.now_s() - start_s));
+          } else if constexpr (std::is_same_v<T, AttemptFailure>) {
+            write_case_failure(dir, RecordedFailure{c.case_key, c.attempt, c.job_id, out.failure_class, out.message,
+                                                    out.retryable});
+            ++sum.failed;
+            sum.messages.push_back(who + ": " + std::string(db::to_string(out.failure_class)) + ": " + out.message);
+          } else {
+            // The probe here only ever asks for a timeout, which run_attempt turns into a failure.
+            static_assert(std::is_same_v<T, AttemptStopped>);
+            (void)out;
+            sum.messages.push_back(who + ": stopped");
+          }
+        },
+        outcome);
+    if (warning_stopped && std::holds_alternative<AttemptFailure>(outcome)) {
       sum.timed_out = true;
       break;
     }
-    if (cause == StopCause::case_limit) {
-      record_failure(FailureClass::timeout, "wall-time limit " + seconds_text(c.time_limit_s) + " exceeded after " +
-                                                seconds_text(elapsed_s()) + " at " + std::to_string(percent) +
-                                                "% of the run");
-      continue;
-    }
-    if (result.stop_reason == solver::StopReason::unstable) {
-      record_failure(FailureClass::unstable, instability_message(result));
-      continue;
-    }
-    if (result.stop_reason == solver::StopReason::stopped_by_hook) {
-      record_failure(FailureClass::error, "run stopped without a request from the task");
-      continue;
-    }
-    write_case_result(dir, CaseResult{c.case_key, c.attempt, c.job_id, o.git_hash, o.solver_name, std::move(result)});
-    ++sum.done;
-    sum.messages.push_back(who + ": done in " + seconds_text(elapsed_s()));
   }
   return sum;
 }

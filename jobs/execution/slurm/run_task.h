@@ -4,10 +4,11 @@
 // For each case of the manifest, in order:
 //   * a case that already has a verified result or a failure record (the task was started again)
 //     is skipped;
-//   * the scene is parsed (jobs/documents/scene_json.h) and run; every outcome is one file, written
-//     atomically: a result + done marker, or a .failed record with the same failure classes and
-//     messages as the local worker (jobs/execution/worker.h): invalid_scene, unstable, timeout (the case's
-//     time_limit_s), out_of_memory (std::bad_alloc), error (any other exception);
+//   * the case is one run_attempt (jobs/execution/attempt.h: parse, automatic resolution with a
+//     pilot shared by the task's cases of one scene family, the run, the case's time_limit_s) and
+//     every outcome is one file, written atomically: a result + done marker (with the resolution
+//     record), or a .failed record with run_attempt's failure class, message and retry flag, the
+//     same as a local worker records;
 //   * when `time_warning` is set (the handler of the --signal=B:USR1@T warning that sbatch asks
 //     for ahead of the time limit), the running case stops at its next progress call, is recorded
 //     as a clean timeout, the remaining cases are not started, and the task ends with
@@ -23,7 +24,7 @@
 #include <string>
 #include <vector>
 
-#include "jobs/execution/worker.h"
+#include "jobs/analysis/auto_resolution.h"
 
 namespace sievebench::jobs::slurm {
 

@@ -15,6 +15,7 @@
 #include "db/job_queue.h"
 #include "jobs/io/atomic_file.h"
 #include "jobs/documents/convert.h"
+#include "jobs/execution/attempt.h"
 #include "jobs/io/input_file.h"
 #include "jobs/io/json_text.h"
 #include "jobs/execution/slurm/manifest.h"
@@ -56,27 +57,6 @@ std::string new_batch_id(double now, int counter) {
 }
 
 }  // namespace
-
-db::FailureClass to_db_failure(FailureClass f) {
-  switch (f) {
-    case FailureClass::timeout: return db::FailureClass::timeout;
-    case FailureClass::out_of_memory: return db::FailureClass::out_of_memory;
-    case FailureClass::cancelled: return db::FailureClass::cancelled;
-    case FailureClass::crash: return db::FailureClass::crash;
-    case FailureClass::error: return db::FailureClass::error;
-    case FailureClass::node_fail: return db::FailureClass::node_failure;
-    case FailureClass::preempted: return db::FailureClass::node_failure;
-    case FailureClass::missing_result: return db::FailureClass::missing_result;
-    case FailureClass::lost: return db::FailureClass::missing_result;
-    case FailureClass::invalid_scene: return db::FailureClass::invalid_scene;
-    case FailureClass::unstable: return db::FailureClass::unstable;
-  }
-  return db::FailureClass::error;
-}
-
-bool retryable(db::FailureClass f) {
-  return f != db::FailureClass::timeout && db::default_retryable(f);
-}
 
 double task_time_limit_s(const std::vector<std::optional<double>>& limits) {
   double sum = kTaskTimeMargin_s;
@@ -174,7 +154,7 @@ std::optional<std::string> SlurmBackend::submit_ready(const ExecutionRequest& re
     db::FailureReport r;
     r.failure_class = db::FailureClass::error;
     r.message = message;
-    r.retryable = retryable(r.failure_class);
+    r.retryable = db::default_retryable(r.failure_class);
     r.retry_delay_s = o_.retry_delay_s;
     for (const db::ClaimedJob* j : which) db::fail(c_, j->id, j->attempt, b.worker_id, r, clock_.now_s());
   };
@@ -292,28 +272,31 @@ void SlurmBackend::ingest_result(Batch& b, CaseSlot& c, const CaseResult& r, dou
                    std::nullopt, std::nullopt, now);
     return;
   }
-  RunProvenance prov{c.case_key, static_cast<std::uint64_t>(c.seed), b.worker_id, r.solver};
-  db::RunRecord record = to_run_record(r.run, prov);
+  const RunProvenance prov{c.case_key, static_cast<std::uint64_t>(c.seed), b.worker_id, r.solver};
+  db::RunRecord record = attempt_run_record(r.run, prov, r.resolution);
   record.git_hash = r.solver_git_hash;  // the build that ran the case, not the service's
-  if (db::complete(c_, c.job, c.attempt, b.worker_id, record, now)) {
-    ++b.done;
-    events_.push_back("job " + std::to_string(c.job.value) + " attempt " + std::to_string(c.attempt) + " done");
-  } else {
+  const std::string who = "job " + std::to_string(c.job.value) + " attempt " + std::to_string(c.attempt);
+  const StoredAttempt stored = store_attempt(c_, AttemptFence{c.job, c.attempt, b.worker_id}, record, now);
+  if (!stored.run) {
     ++b.stale;
-    events_.push_back("job " + std::to_string(c.job.value) + " attempt " + std::to_string(c.attempt) +
-                      ": result discarded (the job was cancelled or its lease expired)");
+    events_.push_back(who + ": result discarded (the job was cancelled or its lease expired)");
+    return;
   }
+  ++b.done;
+  events_.push_back(who + " done, " + std::to_string(stored.n_fits) + " fits" +
+                    (stored.fit_error.empty() ? std::string() : " (" + stored.fit_error + ")"));
 }
 
 void SlurmBackend::record_failure(Batch& b, CaseSlot& c, db::FailureClass cls, const std::string& message,
-                                  std::optional<int> exit_code, std::optional<int> signal, double now) {
+                                  std::optional<int> exit_code, std::optional<int> signal, double now,
+                                  std::optional<bool> retryable) {
   c.resolved = true;
   db::FailureReport r;
   r.failure_class = cls;
   r.message = message;
   r.exit_code = exit_code;
   r.signal = signal;
-  r.retryable = retryable(cls);
+  r.retryable = retryable.value_or(db::default_retryable(cls));
   r.retry_delay_s = o_.retry_delay_s;
   const auto state = db::fail(c_, c.job, c.attempt, b.worker_id, r, now);
   if (!state) {
@@ -353,16 +336,16 @@ void SlurmBackend::resolve_task(Batch& b, TaskSlot& t, const std::optional<TaskR
       const RecordedFailure& f = *read.failure;
       // The task's own message, unchanged: the same case gives the same reason on both backends
       // (the attempt row carries the Slurm task id).
-      record_failure(b, c, to_db_failure(f.failure_class), f.message, std::nullopt, std::nullopt, now);
+      record_failure(b, c, f.failure_class, f.message, std::nullopt, std::nullopt, now, f.retryable);
       continue;
     }
     if (!verdict) continue;  // still running (or not yet known): its file may still come
     const CaseOutcome out = resolve_case(*verdict, false, read.message);
-    const FailureClass cls = out.failure.value_or(FailureClass::missing_result);
+    const db::FailureClass cls = out.failure.value_or(db::FailureClass::missing_result);
     std::optional<int> exit_code, signal;
     if (rec->exit_code != 0) exit_code = rec->exit_code;
     if (rec->signal != 0) signal = rec->signal;
-    record_failure(b, c, to_db_failure(cls), std::string(to_string(cls)) + ": " + out.message, exit_code, signal, now);
+    record_failure(b, c, cls, std::string(to_string(cls)) + ": " + out.message, exit_code, signal, now);
   }
 }
 

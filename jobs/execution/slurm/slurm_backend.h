@@ -10,17 +10,20 @@
 //
 // poll() is the single writer that brings results back. For every case not yet resolved it reads
 // the task's result directory (result_file.h) and
-//   * ingests a verified result with db::complete (one transaction, fenced) - a valid result wins
-//     whatever Slurm says about its task (a task killed later keeps the cases it finished);
+//   * ingests a verified result with store_attempt (jobs/execution/attempt.h: db::complete, one
+//     fenced transaction, then the fitting stage on the stored run, with the automatic resolution
+//     record the task wrote) - a valid result wins whatever Slurm says about its task (a task
+//     killed later keeps the cases it finished);
 //   * records a failure the task wrote itself (invalid_scene, unstable, timeout, ...);
 //   * once the task is terminal (sacct, else the jobcomp log, else scontrol show job; squeue only
 //     tells that it is still active) without a file for the case: the task's cause via classify()
 //     (non-zero exit -> error, signal -> crash, TIMEOUT or a clean timeout -> timeout,
-//     OUT_OF_MEMORY, CANCELLED, NODE_FAIL/PREEMPTED -> node_failure) and COMPLETED 0:0 without a
+//     OUT_OF_MEMORY, CANCELLED, NODE_FAIL/BOOT_FAIL/PREEMPTED -> node_failure) and COMPLETED 0:0 without a
 //     valid result -> missing_result (the problem with the file in the message);
 //   * a task no source knows for longer than lost_grace_s -> missing_result ("lost").
-// Failures follow the local worker's retry rules (retryable(): invalid_scene, unstable, timeout
-// and cancelled are final; the rest is requeued after retry_delay_s while attempts remain). A
+// Failures follow the retry policy of the one failure table (db/records.h kFailureClasses: invalid_scene,
+// unstable, timeout and cancelled are final; the rest is requeued after retry_delay_s while attempts
+// remain), as on the local backend. A
 // fence that fails (the job was cancelled or its lease expired) makes the case resolved without a
 // write. The batch ends when all its cases are resolved: finished if none failed, failed (with
 // failed_jobs) otherwise, cancelled after cancel().
@@ -57,14 +60,6 @@ struct SlurmBackendOptions {
   double retry_delay_s = 5.0;          // run_after delay of a retried attempt
   double lost_grace_s = 120.0;         // a task unknown to every source this long is lost
 };
-
-// Slurm failure class -> the queue's (node_fail and preempted -> node_failure, lost ->
-// missing_result).
-db::FailureClass to_db_failure(FailureClass failure);
-
-// The local worker's retry rules (jobs/execution/worker.h): invalid_scene, unstable, timeout (a DEM run is
-// deterministic, there are no checkpoints) and cancelled are final; everything else is retried.
-bool retryable(db::FailureClass failure);
 
 // Default --time of a task: the sum of its cases' limits + 120 s when every case has one (the
 // sweep's time_limit_s), else 24 h.
@@ -135,7 +130,8 @@ class SlurmBackend final : public Backend {
   void resolve_task(Batch& batch, TaskSlot& task, const std::optional<TaskRecord>& record, double now);
   void ingest_result(Batch& batch, CaseSlot& c, const CaseResult& result, double now);
   void record_failure(Batch& batch, CaseSlot& c, db::FailureClass cls, const std::string& message,
-                      std::optional<int> exit_code, std::optional<int> signal, double now);
+                      std::optional<int> exit_code, std::optional<int> signal, double now,
+                      std::optional<bool> retryable = std::nullopt);  // default: the class's policy
   int effective_array_max();
 
   SlurmBackendOptions o_;

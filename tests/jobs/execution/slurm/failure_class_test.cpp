@@ -17,39 +17,27 @@ TaskRecord rec(SlurmState state, int exit_code, int signal, std::string text = {
   return r;
 }
 
-TEST(SlurmFailureClass, NamesRoundTrip) {
-  for (auto f : {FailureClass::timeout, FailureClass::out_of_memory, FailureClass::cancelled, FailureClass::crash,
-                 FailureClass::error, FailureClass::node_fail, FailureClass::preempted,
-                 FailureClass::missing_result, FailureClass::lost, FailureClass::invalid_scene,
-                 FailureClass::unstable}) {
-    EXPECT_EQ(parse_failure_class(to_string(f)), f);
-  }
-  EXPECT_FALSE(parse_failure_class("bogus").has_value());
-  EXPECT_TRUE(is_retryable(FailureClass::node_fail));
-  EXPECT_FALSE(is_retryable(FailureClass::error));
-}
-
 TEST(SlurmFailureClass, MapsSchedulerStates) {
   struct Row {
     TaskRecord record;
     TaskVerdict::Kind kind;
-    std::optional<FailureClass> failure;
+    std::optional<db::FailureClass> failure;
   };
   const std::vector<Row> rows{
       {rec(SlurmState::completed, 0, 0), TaskVerdict::Kind::finished, std::nullopt},
-      {rec(SlurmState::completed, 1, 0), TaskVerdict::Kind::failed, FailureClass::error},
-      {rec(SlurmState::failed, 3, 0), TaskVerdict::Kind::failed, FailureClass::error},
-      {rec(SlurmState::failed, 0, 9), TaskVerdict::Kind::failed, FailureClass::crash},
-      {rec(SlurmState::failed, kCleanTimeoutExitCode, 0), TaskVerdict::Kind::failed, FailureClass::timeout},
-      {rec(SlurmState::timeout, 0, 0), TaskVerdict::Kind::failed, FailureClass::timeout},
-      {rec(SlurmState::deadline, 0, 0), TaskVerdict::Kind::failed, FailureClass::timeout},
-      {rec(SlurmState::out_of_memory, 0, 125), TaskVerdict::Kind::failed, FailureClass::out_of_memory},
-      {rec(SlurmState::cancelled, 0, 15, "CANCELLED by 0"), TaskVerdict::Kind::failed, FailureClass::cancelled},
-      {rec(SlurmState::node_fail, 0, 0), TaskVerdict::Kind::failed, FailureClass::node_fail},
-      {rec(SlurmState::boot_fail, 0, 0), TaskVerdict::Kind::failed, FailureClass::node_fail},
-      {rec(SlurmState::preempted, 0, 0), TaskVerdict::Kind::failed, FailureClass::preempted},
-      {rec(SlurmState::special_exit, 0, 0), TaskVerdict::Kind::failed, FailureClass::error},
-      {rec(SlurmState::unknown, 0, 0), TaskVerdict::Kind::failed, FailureClass::error},
+      {rec(SlurmState::completed, 1, 0), TaskVerdict::Kind::failed, db::FailureClass::error},
+      {rec(SlurmState::failed, 3, 0), TaskVerdict::Kind::failed, db::FailureClass::error},
+      {rec(SlurmState::failed, 0, 9), TaskVerdict::Kind::failed, db::FailureClass::crash},
+      {rec(SlurmState::failed, kCleanTimeoutExitCode, 0), TaskVerdict::Kind::failed, db::FailureClass::timeout},
+      {rec(SlurmState::timeout, 0, 0), TaskVerdict::Kind::failed, db::FailureClass::timeout},
+      {rec(SlurmState::deadline, 0, 0), TaskVerdict::Kind::failed, db::FailureClass::timeout},
+      {rec(SlurmState::out_of_memory, 0, 125), TaskVerdict::Kind::failed, db::FailureClass::out_of_memory},
+      {rec(SlurmState::cancelled, 0, 15, "CANCELLED by 0"), TaskVerdict::Kind::failed, db::FailureClass::cancelled},
+      {rec(SlurmState::node_fail, 0, 0), TaskVerdict::Kind::failed, db::FailureClass::node_failure},
+      {rec(SlurmState::boot_fail, 0, 0), TaskVerdict::Kind::failed, db::FailureClass::node_failure},
+      {rec(SlurmState::preempted, 0, 0), TaskVerdict::Kind::failed, db::FailureClass::node_failure},
+      {rec(SlurmState::special_exit, 0, 0), TaskVerdict::Kind::failed, db::FailureClass::error},
+      {rec(SlurmState::unknown, 0, 0), TaskVerdict::Kind::failed, db::FailureClass::error},
       {rec(SlurmState::pending, 0, 0), TaskVerdict::Kind::active, std::nullopt},
       {rec(SlurmState::running, 0, 0), TaskVerdict::Kind::active, std::nullopt},
       {rec(SlurmState::requeued, 0, 0), TaskVerdict::Kind::active, std::nullopt},
@@ -75,12 +63,12 @@ TEST(SlurmFailureClass, ResolveCaseNeedsAValidResult) {
   EXPECT_TRUE(resolve_case(ok, true, "").succeeded);
   const CaseOutcome missing = resolve_case(ok, false, "no done marker");
   EXPECT_FALSE(missing.succeeded);
-  EXPECT_EQ(missing.failure, FailureClass::missing_result);
+  EXPECT_EQ(missing.failure, db::FailureClass::missing_result);
   EXPECT_NE(missing.message.find("no done marker"), std::string::npos);
 
   const TaskVerdict timeout = classify(rec(SlurmState::timeout, 0, 0));
   EXPECT_TRUE(resolve_case(timeout, true, "").succeeded);  // finished before the limit
-  EXPECT_EQ(resolve_case(timeout, false, "").failure, FailureClass::timeout);
+  EXPECT_EQ(resolve_case(timeout, false, "").failure, db::FailureClass::timeout);
 
   const CaseOutcome active = resolve_case(classify(rec(SlurmState::running, 0, 0)), false, "");
   EXPECT_FALSE(active.succeeded);

@@ -142,26 +142,26 @@ TEST_F(SlurmLocalCluster, ExitCodesCancelCrashAndCleanTimeout) {
   EXPECT_EQ(tasks[0]->state, SlurmState::completed);
   EXPECT_EQ(classify(*tasks[0]).kind, TaskVerdict::Kind::finished);
   // Scheduler success alone does not make a case succeed: without its result file it is missing_result.
-  EXPECT_EQ(resolve_case(classify(*tasks[0]), false, "no done marker").failure, FailureClass::missing_result);
+  EXPECT_EQ(resolve_case(classify(*tasks[0]), false, "no done marker").failure, db::FailureClass::missing_result);
 
   EXPECT_EQ(tasks[1]->state, SlurmState::failed);
   EXPECT_EQ(tasks[1]->exit_code, 3);
-  EXPECT_EQ(classify(*tasks[1]).failure, FailureClass::error);
+  EXPECT_EQ(classify(*tasks[1]).failure, db::FailureClass::error);
   EXPECT_NE(slurp(dir_ / "out" / (std::to_string(outcomes) + "_1.err")).find("simulated solver divergence"),
             std::string::npos);
 
   EXPECT_EQ(tasks[2]->state, SlurmState::cancelled);
-  EXPECT_EQ(classify(*tasks[2]).failure, FailureClass::cancelled);
+  EXPECT_EQ(classify(*tasks[2]).failure, db::FailureClass::cancelled);
 
   EXPECT_EQ(tasks[3]->state, SlurmState::failed);
   EXPECT_EQ(tasks[3]->signal, 9);
-  EXPECT_EQ(classify(*tasks[3]).failure, FailureClass::crash);
+  EXPECT_EQ(classify(*tasks[3]).failure, db::FailureClass::crash);
 
   const auto trapped = tasks_of_array(records, trap, 1)[0];
   ASSERT_TRUE(trapped);
   EXPECT_EQ(trapped->state, SlurmState::failed);
   EXPECT_EQ(trapped->exit_code, kCleanTimeoutExitCode);
-  EXPECT_EQ(classify(*trapped).failure, FailureClass::timeout);
+  EXPECT_EQ(classify(*trapped).failure, db::FailureClass::timeout);
   EXPECT_NE(slurp(dir_ / "out" / (std::to_string(trap) + "_0.out")).find("clean timeout"), std::string::npos);
 
   // scontrol still knows the jobs (MinJobAge=600) and keeps the signal that jobcomp loses.

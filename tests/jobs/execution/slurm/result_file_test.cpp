@@ -126,14 +126,35 @@ TEST_F(SlurmResultFile, FileOfAnotherAttemptIsWrongCase) {
 }
 
 TEST_F(SlurmResultFile, RecordedFailure) {
-  write_case_failure(dir_, {result_.case_key, 2, 41, FailureClass::timeout, "stopped 30 s before the limit"});
+  write_case_failure(dir_, {result_.case_key, 2, 41, db::FailureClass::timeout, "stopped 30 s before the limit"});
   const ResultRead r = read();
   ASSERT_EQ(r.status, ResultStatus::recorded_failure) << r.message;
   ASSERT_TRUE(r.failure.has_value());
-  EXPECT_EQ(r.failure->failure_class, FailureClass::timeout);
+  EXPECT_EQ(r.failure->failure_class, db::FailureClass::timeout);
   EXPECT_EQ(r.failure->message, "stopped 30 s before the limit");
   overwrite(dir_ / failure_file_name(result_.case_key, 2), "{\"format_version\":1}");
   EXPECT_EQ(read().status, ResultStatus::corrupt);
+}
+
+TEST_F(SlurmResultFile, ResolutionRecordAndRetryFlagRoundTrip) {
+  result_.resolution = nlohmann::json{{"mode", "auto"}, {"source", "pilot"}, {"pilot_runs", 4}};
+  write_case_result(dir_, result_);
+  const ResultRead ok = read();
+  ASSERT_EQ(ok.status, ResultStatus::ok) << ok.message;
+  EXPECT_EQ(ok.result->resolution, result_.resolution);
+
+  write_case_failure(dir_, {"other", 1, 7, db::FailureClass::error, "resolution failed: no study", false});
+  const ResultRead f = read_case_result(dir_, "other", 1);
+  ASSERT_EQ(f.status, ResultStatus::recorded_failure) << f.message;
+  EXPECT_FALSE(f.failure->retryable);  // as written, although error is retried by default
+  // A record without the flag (an older run-task) takes the class's default.
+  overwrite(dir_ / failure_file_name("other", 1),
+            R"({"format_version":1,"case_key":"other","attempt":1,"job_id":7,"failure_class":"error","message":"m"})");
+  EXPECT_TRUE(read_case_result(dir_, "other", 1).failure->retryable);
+  overwrite(dir_ / failure_file_name("other", 1),
+            R"({"format_version":1,"case_key":"other","attempt":1,"job_id":7,"failure_class":"error","message":"m",)"
+            R"("retryable":"no"})");
+  EXPECT_EQ(read_case_result(dir_, "other", 1).status, ResultStatus::corrupt);
 }
 
 TEST_F(SlurmResultFile, InvalidIdentityIsRejectedBeforeWriting) {

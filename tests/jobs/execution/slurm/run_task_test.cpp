@@ -82,8 +82,8 @@ TEST_F(RunTaskTest, EveryCaseGetsItsFile) {
   EXPECT_EQ(ok.result->solver_git_hash, "feedbeef");
   EXPECT_EQ(ok.result->job_id, 1);
   EXPECT_FALSE(ok.result->run.samples.empty());
-  const std::vector<std::pair<int, FailureClass>> expected{
-      {2, FailureClass::unstable}, {3, FailureClass::error}, {4, FailureClass::timeout}, {5, FailureClass::invalid_scene}};
+  const std::vector<std::pair<int, db::FailureClass>> expected{
+      {2, db::FailureClass::unstable}, {3, db::FailureClass::error}, {4, db::FailureClass::timeout}, {5, db::FailureClass::invalid_scene}};
   for (const auto& [i, cls] : expected) {
     const ResultRead r = read(i);
     ASSERT_EQ(r.status, ResultStatus::recorded_failure) << i << ": " << r.message;
@@ -127,9 +127,52 @@ TEST_F(RunTaskTest, TimeWarningDuringACaseRecordsItsTimeout) {
   EXPECT_TRUE(sum.timed_out);
   const ResultRead first = read(1);
   ASSERT_EQ(first.status, ResultStatus::recorded_failure) << first.message;
-  EXPECT_EQ(first.failure->failure_class, FailureClass::timeout);
+  EXPECT_EQ(first.failure->failure_class, db::FailureClass::timeout);
   EXPECT_NE(first.failure->message.find("time-limit warning"), std::string::npos);
   EXPECT_EQ(read(2).status, ResultStatus::not_done);
+}
+
+// "resolution": "auto" runs on the node like in a local worker: the first case of a family runs the
+// pilot, the next case of the same task reuses its choice; each result carries its record.
+TEST_F(RunTaskTest, AutoResolutionRunsThePilotOncePerFamilyAndTravelsWithTheResult) {
+  TaskManifest m;
+  m.batch_id = "b";
+  m.result_dir = "results";
+  for (int i = 1; i <= 2; ++i) {
+    nlohmann::json s = example_scene_json();
+    s["run"]["simulated_time_s"] = 0.2;
+    s["run"]["seed"] = i;
+    s["run"]["resolution"] = {{"mode", "auto"}, {"tolerance_max_abs_delta_r", 0.02}, {"pilot_seeds", 2}};
+    m.cases.push_back({i, 1, "k" + std::to_string(i), 60.0, canonical_scene(s)});
+  }
+  write_manifest(dir / "task_0.json", m);
+  const RunTaskSummary sum = run_task(dir / "task_0.json", options());
+  EXPECT_EQ(sum.done, 2);
+  const ResultRead first = read(1), second = read(2);
+  ASSERT_EQ(first.status, ResultStatus::ok) << first.message;
+  ASSERT_EQ(second.status, ResultStatus::ok) << second.message;
+  ASSERT_TRUE(first.result->resolution && second.result->resolution);
+  EXPECT_EQ((*first.result->resolution)["source"], "pilot");
+  EXPECT_GT((*first.result->resolution)["pilot_runs"].get<int>(), 0);
+  EXPECT_EQ((*second.result->resolution)["pilot_runs"], 0);
+  EXPECT_EQ((*second.result->resolution)["setting"], (*first.result->resolution)["setting"]);
+  EXPECT_FALSE(read(1).result->run.samples.empty());
+}
+
+TEST_F(RunTaskTest, StoredStudyCannotBeReadOnTheNodeAndIsAFinalFailure) {
+  TaskManifest m;
+  m.batch_id = "b";
+  m.result_dir = "results";
+  nlohmann::json s = scene("study");
+  s["run"]["resolution"] = {{"mode", "auto"}, {"study", "dt-study"}};
+  m.cases.push_back({1, 1, "k1", 60.0, s});
+  write_manifest(dir / "task_0.json", m);
+  run_task(dir / "task_0.json", options());
+  const ResultRead r = read(1);
+  ASSERT_EQ(r.status, ResultStatus::recorded_failure) << r.message;
+  EXPECT_EQ(r.failure->failure_class, db::FailureClass::error);
+  EXPECT_FALSE(r.failure->retryable);
+  EXPECT_NE(r.failure->message.find("resolution failed"), std::string::npos) << r.failure->message;
 }
 
 // A manifest that names a result directory outside the shared directory (absolute, with '..', or

@@ -183,7 +183,7 @@ TEST_F(SlurmBackendTest, IngestsResultsAndAttributesEveryFailureToItsCause) {
   write_case_result(dir, {"case0", 1, 1, "cafe01", "dem", small_result(1.0)});
   write_case_result(dir, {"case1", 1, 2, "cafe01", "dem", small_result(0.5)});
   // job 3: the task recorded an instability.  job 4: FAILED 3:0 without files.  job 5: CANCELLED.
-  write_case_failure(dir, {"case2", 1, 3, FailureClass::unstable, "overlap 0.4 of radius > 0.25 at t_s=0.1"});
+  write_case_failure(dir, {"case2", 1, 3, db::FailureClass::unstable, "overlap 0.4 of radius > 0.25 at t_s=0.1"});
   // job 6: COMPLETED 0:0 but its result file was damaged after the marker.  job 7: TIMEOUT.
   write_case_result(dir, {"case5", 1, 6, "cafe01", "dem", small_result(1.0)});
   { std::ofstream(dir / result_file_name("case5", 1), std::ios::app) << "x"; }
@@ -306,18 +306,41 @@ TEST_F(SlurmBackendTest, CancelScancelsOnlyTasksWithoutOtherLiveJobs) {
   EXPECT_TRUE(problem.empty());
 }
 
+// The Slurm ingest path stores like the local worker (jobs/execution/attempt.h store_attempt): the
+// run is fitted right away and keeps the resolution record that run-task wrote with its result.
+TEST_F(SlurmBackendTest, IngestFitsTheRunAndKeepsItsResolutionRecord) {
+  add_jobs(1);
+  SlurmBackend b(options(1), slurm, clock);
+  const std::string batch = b.submit({});
+  CaseResult r{"case0", 1, 1, "cafe01", "dem", small_result(1.0), nlohmann::json::object()};
+  r.resolution = {{"mode", "auto"}, {"source", "pilot"}, {"pilot_runs", 6}};
+  write_case_result(results(batch), r);
+  slurm.set_done(100, 0, SlurmState::completed);
+  clock.advance(5.0);
+  ASSERT_EQ(b.poll({batch})[0].state, ExecutionState::finished);
+  EXPECT_EQ(state(1), "done");
+  EXPECT_GT(scalar(c, "SELECT count(*) FROM fits f JOIN runs r ON r.id = f.run_id WHERE r.job_id = 1"), 0);
+  EXPECT_EQ(scalar(c, "SELECT fits_pending FROM runs WHERE job_id = 1"), 0);
+  EXPECT_EQ(scalar_text(c, "SELECT json_extract(diagnostics_json, '$.resolution.source') FROM runs WHERE job_id = 1"),
+            "pilot");
+  EXPECT_EQ(scalar(c, "SELECT json_extract(diagnostics_json, '$.resolution.pilot_runs') FROM runs WHERE job_id = 1"), 6);
+  bool fits_event = false;
+  for (const std::string& e : b.take_events()) fits_event = fits_event || e.find(" fits") != std::string::npos;
+  EXPECT_TRUE(fits_event);
+}
+
 TEST(SlurmBackendPolicy, DefaultsAndClassMapping) {
   EXPECT_DOUBLE_EQ(task_time_limit_s({10.0, 20.0}), 150.0);
   EXPECT_DOUBLE_EQ(task_time_limit_s({10.0, std::nullopt}), 24.0 * 3600.0);
   EXPECT_EQ(default_signal_ahead_s(60.0), 50);
   EXPECT_EQ(default_signal_ahead_s(61.0), 100);
   EXPECT_EQ(default_signal_ahead_s(3600.0), 120);
-  EXPECT_EQ(to_db_failure(FailureClass::preempted), db::FailureClass::node_failure);
-  EXPECT_EQ(to_db_failure(FailureClass::lost), db::FailureClass::missing_result);
-  EXPECT_FALSE(retryable(db::FailureClass::timeout));
-  EXPECT_FALSE(retryable(db::FailureClass::cancelled));
-  EXPECT_TRUE(retryable(db::FailureClass::crash));
-  EXPECT_TRUE(retryable(db::FailureClass::missing_result));
+  // The one failure table's retry policy, which both backends follow.
+  EXPECT_FALSE(db::default_retryable(db::FailureClass::timeout));
+  EXPECT_FALSE(db::default_retryable(db::FailureClass::cancelled));
+  EXPECT_TRUE(db::default_retryable(db::FailureClass::crash));
+  EXPECT_TRUE(db::default_retryable(db::FailureClass::missing_result));
+  EXPECT_TRUE(db::default_retryable(db::FailureClass::node_failure));
 }
 
 }  // namespace

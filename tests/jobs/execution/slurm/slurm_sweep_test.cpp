@@ -5,7 +5,9 @@
 // case that runs into its 1-minute Slurm time limit (--signal warning -> clean timeout recorded by
 // run-task). The database must end with the right states, reasons and results; the successful and
 // failing cases must give exactly what a local `work` gives (same scene + seed + build => the same
-// residual samples bit for bit); `rerun` must work as for the local backend. A plain sbatch job
+// residual samples bit for bit, the same fits, fitted by the service at ingest); a case with
+// "resolution": "auto" must run its pilot on the node and come back with the same resolution
+// record and fits as locally; `rerun` must work as for the local backend. A plain sbatch job
 // that ignores its limit runs alongside and must end as TIMEOUT (Slurm's hard limit). This is the
 // one slow test of the suite (the 1-minute minimum limit: about 65-95 s).
 #include <gtest/gtest.h>
@@ -16,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "db/fit_store.h"
 #include "db/job_queue.h"
 #include "db/result_store.h"
 #include "db/sqlite.h"
@@ -63,6 +66,15 @@ json main_sweep(int n_cases) {
           {"mode", "zip"},
           {"axes", json::array({{{"path", "/run"}, {"values", runs}}})},
           {"max_attempts", 2}};
+}
+
+// One case that asks for the automatic resolution: a pilot over 2 seeds and the first 0.05 s of
+// vibration (a few seconds of wall time), then the run at the chosen setting.
+json auto_sweep() {
+  json s = base_scene();
+  s["run"]["resolution"] = {{"mode", "auto"}, {"tolerance_max_abs_delta_r", 0.05}, {"pilot_seeds", 2},
+                            {"pilot_time_s", 0.05}};
+  return {{"name", "auto"}, {"base", s}, {"max_attempts", 1}};
 }
 
 json slow_sweep() {
@@ -130,6 +142,42 @@ class SlurmSweep : public testing::LocalClusterTest {
     s.bind(1, case_key);
     if (!s.step()) return std::nullopt;
     return db::RunId{s.column_int64(0)};
+  }
+
+  // The run's resolution record without its measured CPU times (the pilot's choice, verdicts and
+  // |dR| values are deterministic: same scenes, same seeds, same build).
+  static json resolution_record(db::Connection& c, db::RunId run) {
+    db::Statement s = c.prepare("SELECT json_extract(diagnostics_json, '$.resolution') FROM runs WHERE id = ?1");
+    s.bind(1, run.value);
+    if (!s.step() || s.is_null(0)) return nullptr;
+    json r = json::parse(s.column_text(0));
+    for (const char* k : {"reference_cpu_s", "chosen_cpu_s", "pilot_cpu_s"}) r.erase(k);
+    for (json& t : r["tried"]) t.erase("median_cpu_s");
+    return r;
+  }
+
+  // The fits of a run as written by the fitting stage, without their wall time: the residual
+  // samples are identical bit for bit (asserted) and the fit is deterministic (fixed start seeds,
+  // one thread), so every value must be identical, not merely close.
+  static void expect_same_fits(db::Connection& a, db::RunId ra, db::Connection& b, db::RunId rb,
+                               const std::string& what) {
+    db::FitFilter fa, fb;
+    fa.run_id = ra;
+    fb.run_id = rb;
+    const std::vector<db::FitRecord> x = db::list_fits(a, fa), y = db::list_fits(b, fb);
+    ASSERT_FALSE(x.empty()) << what << ": no fits after the Slurm sweep";
+    ASSERT_EQ(x.size(), y.size()) << what;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const std::string where = what + " " + x[i].model + " scope " + std::to_string(x[i].scope);
+      EXPECT_EQ(x[i].model, y[i].model) << where;
+      EXPECT_EQ(x[i].scope, y[i].scope) << where;
+      EXPECT_EQ(x[i].status, y[i].status) << where;
+      EXPECT_EQ(x[i].params_json, y[i].params_json) << where;
+      EXPECT_EQ(x[i].std_errors_json, y[i].std_errors_json) << where;
+      EXPECT_EQ(x[i].n_points, y[i].n_points) << where;
+      EXPECT_EQ(x[i].sse, y[i].sse) << where;
+      EXPECT_EQ(x[i].aicc, y[i].aicc) << where;
+    }
   }
 
   static std::string case_key(const std::string& db, std::int64_t job) {
@@ -247,6 +295,7 @@ TEST_F(SlurmSweep, SweepWithFailureCancelsTimeLimitAndRerun) {
   const std::string local_db = (dir_ / "local.db").string();
   ASSERT_TRUE(sb({"init", "--db", local_db}).ok());
   ASSERT_NO_FATAL_FAILURE(submit(local_db, "main", main_sweep(3)));
+  ASSERT_NO_FATAL_FAILURE(submit(local_db, "auto", auto_sweep()));
   const ProcessResult local = sb({"work", "--db", local_db, "-j", "1", "--quiet"});
   ASSERT_TRUE(local.ok()) << describe_failure({"work"}, local) << local.stderr_text;
   {
@@ -265,6 +314,7 @@ TEST_F(SlurmSweep, SweepWithFailureCancelsTimeLimitAndRerun) {
         EXPECT_EQ(a[k].mass_kg, b[k].mass_kg) << "class " << k;
         EXPECT_EQ(a[k].count, b[k].count) << "class " << k;
       }
+      expect_same_fits(cs, *rs, cl, *rl, "job " + std::to_string(job));
     }
     const JobView local_unstable = view(local_db, 3);
     EXPECT_EQ(local_unstable.state, "failed");
@@ -276,6 +326,7 @@ TEST_F(SlurmSweep, SweepWithFailureCancelsTimeLimitAndRerun) {
   // the same way at its second attempt.
   ASSERT_TRUE(sb({"rerun", "--db", db, "--reason", "cancelled"}).ok());
   ASSERT_TRUE(sb({"rerun", "--db", db, "--reason", "unstable"}).ok());
+  ASSERT_NO_FATAL_FAILURE(submit(db, "auto", auto_sweep()));  // job 7, worked by the same driver
   const ProcessResult again = sb(slurm_work(db, "600"), 120.0);
   std::cout << "[sweep] rerun:\n" << again.stdout_text << again.stderr_text;
   ASSERT_TRUE(again.ok()) << describe_failure({"work --backend slurm"}, again);
@@ -285,6 +336,27 @@ TEST_F(SlurmSweep, SweepWithFailureCancelsTimeLimitAndRerun) {
   EXPECT_EQ(unstable2.state, "failed");
   EXPECT_EQ(unstable2.attempt, 2);
   EXPECT_EQ(unstable2.last_error, unstable.last_error);
+
+  // "resolution": "auto" on Slurm: the pilot ran in the task, and the service stored the same
+  // resolution record and the same fits as the local worker.
+  {
+    const JobView automatic = view(db, 7);
+    ASSERT_EQ(automatic.state, "done") << automatic.last_error;
+    db::Connection cs = db::Connection::open(db, db::OpenMode::read_only);
+    db::Connection cl = db::Connection::open(local_db, db::OpenMode::read_only);
+    const std::string key = case_key(db, 7);
+    const auto rs = run_of(key, cs), rl = run_of(key, cl);
+    ASSERT_TRUE(rs && rl) << "case " << key;
+    const json slurm_res = resolution_record(cs, *rs), local_res = resolution_record(cl, *rl);
+    ASSERT_TRUE(slurm_res.is_object()) << "no resolution record after the Slurm sweep";
+    EXPECT_EQ(slurm_res["source"], "pilot");
+    EXPECT_GT(slurm_res["pilot_runs"].get<int>(), 0);  // its own pilot, on the compute node
+    EXPECT_EQ(slurm_res, local_res);
+    const auto a = db::load_residual_curves(cs, *rs), b = db::load_residual_curves(cl, *rl);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k].mass_kg, b[k].mass_kg) << "class " << k;
+    expect_same_fits(cs, *rs, cl, *rl, "auto job");
+  }
 
   // The slow case: the warning ahead of its 1-minute limit made run-task record a clean timeout.
   const ProcessResult slow_out = slow_driver.get();
@@ -317,7 +389,7 @@ TEST_F(SlurmSweep, SweepWithFailureCancelsTimeLimitAndRerun) {
   std::cout << "[sweep] overrun ended after " << elapsed << " s\n";
   ASSERT_TRUE(over) << slurp(dir_ / "log" / "jobcomp.log");
   EXPECT_EQ(over->state, SlurmState::timeout);
-  EXPECT_EQ(classify(*over).failure, FailureClass::timeout);
+  EXPECT_EQ(classify(*over).failure, db::FailureClass::timeout);
   EXPECT_GE(elapsed, 59.0);  // never before the 60 s limit
 }
 
