@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <optional>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -357,6 +359,29 @@ std::vector<RunFitReport> fit_database(const std::string& db_path, const std::st
     sel.sweep = s->id;
   }
   return fit_runs(c, sel, options, on_run);
+}
+
+std::vector<double> evaluate_model(const fitting::ModelInfo& model, const std::vector<double>& params,
+                                   const std::vector<double>& t_s, const fitting::CurveInfo& info) {
+  std::vector<double> r;
+  r.reserve(t_s.size());
+  for (double t : t_s) {
+    const double v = fitting::predict(model, params, t, info);
+    r.push_back(std::isfinite(v) ? v : std::numeric_limits<double>::quiet_NaN());
+  }
+  return r;
+}
+
+std::optional<std::vector<double>> stored_params(const fitting::ModelInfo& model, const std::string& params_json) {
+  const json j = json::parse(params_json, nullptr, false);
+  if (!j.is_object()) return std::nullopt;
+  std::vector<double> out;
+  for (const std::string& name : model.param_names) {
+    const auto it = j.find(name);
+    if (it == j.end() || !it->is_number() || !std::isfinite(it->get<double>())) return std::nullopt;
+    out.push_back(it->get<double>());
+  }
+  return out;
 }
 
 }  // namespace sievebench::jobs

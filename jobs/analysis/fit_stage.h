@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "db/records.h"
+#include "fitting/model_registry.h"
 #include "fitting/curve.h"
 #include "fitting/fit_result.h"
 
@@ -100,5 +101,14 @@ std::vector<RunFitReport> fit_runs(db::Connection& c, const FitSelection& select
 std::vector<RunFitReport> fit_database(const std::string& db_path, const std::string& sweep_name_or_id,
                                        const FitStageOptions& options,
                                        const std::function<void(const RunFitReport&)>& on_run = {});
+
+// R(t) of `model` with user parameters `params` at each of `t_s`; NaN where the model gives no
+// finite value.
+std::vector<double> evaluate_model(const fitting::ModelInfo& model, const std::vector<double>& params,
+                                   const std::vector<double>& t_s, const fitting::CurveInfo& info);
+
+// User parameters of a stored fit in the model's param_names order; nullopt if one is missing or not
+// a finite number.
+std::optional<std::vector<double>> stored_params(const fitting::ModelInfo& model, const std::string& params_json);
 
 }  // namespace sievebench::jobs

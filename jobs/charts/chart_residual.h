@@ -30,15 +30,6 @@ namespace sievebench::jobs {
 inline constexpr int kResidualGridPoints = 201;
 inline constexpr double kPowerLawWindowMaxPassed = 0.3;  // fitting/models/power_law.h kWindowMaxPassed
 
-// R(t) of `model` with user parameters `params` at each of `t_s`; NaN where the model gives no
-// finite value.
-std::vector<double> evaluate_model(const fitting::ModelInfo& model, const std::vector<double>& params,
-                                   const std::vector<double>& t_s, const fitting::CurveInfo& info);
-
-// User parameters of a stored fit in the model's param_names order; nullopt if one is missing or not
-// a finite number.
-std::optional<std::vector<double>> stored_params(const fitting::ModelInfo& model, const std::string& params_json);
-
 // Pure: the panels of one run. Fits of unknown models are noted and skipped.
 ResidualChartInput residual_input(const std::vector<db::ResidualCurve>& classes, const std::vector<db::FitRecord>& fits,
                                   std::optional<fitting::DeckGeometry> deck, int n_grid = kResidualGridPoints);
