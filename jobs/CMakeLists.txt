@@ -1,7 +1,7 @@
 # jobs/: everything between the leaf modules (solver, fitting, db) and the command line, one
 # library per concern. The layers, enforced by tests/architecture/check_includes.cmake:
 #
-#   io         files, JSON text, canonical hashing, problems, clocks        (std, nlohmann, OpenSSL)
+#   io         files, JSON text, canonical hashing, problems, clocks, child processes (std, nlohmann, OpenSSL)
 #   documents  scene and sweep documents, designs, LIGGGHTS export           -> io, solver, model registry
 #   analysis   fit stage, ranking, studies, automatic resolution, prediction -> documents, fitting, db
 #   charts     gnuplot charts of analysed results                           -> analysis

@@ -29,10 +29,10 @@ struct AttemptTest : ::testing::Test {
     c.clock = &clock;
     return c;
   }
-  static const AttemptFailure& failure(const AttemptOutcome& o) {
+  // The failure of an outcome (a copy: the outcome is a temporary); a default one if it is none.
+  static AttemptFailure failure(const AttemptOutcome& o) {
     EXPECT_TRUE(std::holds_alternative<AttemptFailure>(o));
-    static const AttemptFailure none;
-    return std::holds_alternative<AttemptFailure>(o) ? std::get<AttemptFailure>(o) : none;
+    return std::holds_alternative<AttemptFailure>(o) ? std::get<AttemptFailure>(o) : AttemptFailure{};
   }
 };
 
@@ -47,24 +47,24 @@ TEST_F(AttemptTest, CompletedRunIsReturnedWithoutResolution) {
 
 TEST_F(AttemptTest, EveryFailureHasItsClassMessageAndRetryFlag) {
   {
-    const AttemptFailure& f = failure(run_attempt("{\"name\": 1}", context()));
+    const AttemptFailure f = failure(run_attempt("{\"name\": 1}", context()));
     EXPECT_EQ(f.failure_class, db::FailureClass::invalid_scene);
     EXPECT_FALSE(f.retryable);
   }
   {
-    const AttemptFailure& f = failure(run_attempt(scene_text("x fake:unstable"), context()));
+    const AttemptFailure f = failure(run_attempt(scene_text("x fake:unstable"), context()));
     EXPECT_EQ(f.failure_class, db::FailureClass::unstable);
     EXPECT_FALSE(f.retryable);
     EXPECT_FALSE(f.message.empty());
   }
   {
-    const AttemptFailure& f = failure(run_attempt(scene_text("x fake:throw"), context()));
+    const AttemptFailure f = failure(run_attempt(scene_text("x fake:throw"), context()));
     EXPECT_EQ(f.failure_class, db::FailureClass::error);
     EXPECT_EQ(f.message, "run failed: fake solver error");
     EXPECT_TRUE(f.retryable);
   }
   {
-    const AttemptFailure& f = failure(run_attempt(scene_text("x fake:bad_alloc"), context()));
+    const AttemptFailure f = failure(run_attempt(scene_text("x fake:bad_alloc"), context()));
     EXPECT_EQ(f.failure_class, db::FailureClass::out_of_memory);
     EXPECT_TRUE(f.retryable);
   }
@@ -81,7 +81,7 @@ TEST_F(AttemptTest, TimeLimitAndProbeTimeoutAreTimeoutsWithTheirCause) {
   };
   AttemptContext c = context(slow);
   c.time_limit_s = 2.5;
-  const AttemptFailure& limit = failure(run_attempt(scene_text("slow"), c));
+  const AttemptFailure limit = failure(run_attempt(scene_text("slow"), c));
   EXPECT_EQ(limit.failure_class, db::FailureClass::timeout);
   EXPECT_FALSE(limit.retryable);
   EXPECT_EQ(limit.message.rfind("wall-time limit 2.5 s exceeded after 3 s at ", 0), 0u) << limit.message;
@@ -91,7 +91,7 @@ TEST_F(AttemptTest, TimeLimitAndProbeTimeoutAreTimeoutsWithTheirCause) {
     if (p.fraction < 0.5) return std::nullopt;
     return StopRequest{StopRequest::Kind::timeout, "Slurm time-limit warning (SIGUSR1 from --signal)"};
   };
-  const AttemptFailure& warned = failure(run_attempt(scene_text("warned"), w));
+  const AttemptFailure warned = failure(run_attempt(scene_text("warned"), w));
   EXPECT_EQ(warned.failure_class, db::FailureClass::timeout);
   EXPECT_EQ(warned.message.rfind("Slurm time-limit warning (SIGUSR1 from --signal) after ", 0), 0u) << warned.message;
 }
@@ -144,7 +144,7 @@ TEST_F(AttemptTest, AutoResolutionIsChosenOnceThenReusedForTheFamily) {
 TEST_F(AttemptTest, StoredStudyOutOfReachIsAFinalResolutionError) {
   nlohmann::json doc = example_scene_json();
   doc["run"]["resolution"] = {{"mode", "auto"}, {"study", "dt-study"}};
-  const AttemptFailure& f = failure(run_attempt(canonical_dump(canonical_scene(doc)), context()));
+  const AttemptFailure f = failure(run_attempt(canonical_dump(canonical_scene(doc)), context()));
   EXPECT_EQ(f.failure_class, db::FailureClass::error);
   EXPECT_FALSE(f.retryable);
   EXPECT_EQ(f.message.rfind("resolution failed: ", 0), 0u) << f.message;

@@ -313,7 +313,7 @@ TEST_F(SlurmBackendTest, IngestFitsTheRunAndKeepsItsResolutionRecord) {
   SlurmBackend b(options(1), slurm, clock);
   const std::string batch = b.submit({});
   CaseResult r{"case0", 1, 1, "cafe01", "dem", small_result(1.0), nlohmann::json::object()};
-  r.resolution = {{"mode", "auto"}, {"source", "pilot"}, {"pilot_runs", 6}};
+  r.resolution = nlohmann::json{{"mode", "auto"}, {"source", "pilot"}, {"pilot_runs", 6}};
   write_case_result(results(batch), r);
   slurm.set_done(100, 0, SlurmState::completed);
   clock.advance(5.0);
