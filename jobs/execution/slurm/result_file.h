@@ -36,7 +36,7 @@ struct CaseResult {
   solver::RunResult run;
   // The automatic resolution chosen for the case (jobs/execution/attempt.h), stored by the service in
   // runs.diagnostics_json["resolution"] like the local worker's.
-  std::optional<nlohmann::json> resolution;
+  std::optional<nlohmann::json> resolution = std::nullopt;
 };
 
 struct RecordedFailure {

@@ -283,6 +283,9 @@ void SlurmBackend::ingest_result(Batch& b, CaseSlot& c, const CaseResult& r, dou
     return;
   }
   ++b.done;
+  // Fitting takes time (seconds per run for every model): the batch's other leases are renewed
+  // after each one, so that a poll that ingests many results cannot let them expire.
+  db::renew_leases(c_, b.worker_id, o_.lease_s, clock_.now_s());
   events_.push_back(who + " done, " + std::to_string(stored.n_fits) + " fits" +
                     (stored.fit_error.empty() ? std::string() : " (" + stored.fit_error + ")"));
 }
