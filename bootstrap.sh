@@ -1,21 +1,25 @@
 #!/usr/bin/env bash
 # sievebench set-up and entry point for a fresh Debian 12 machine (run as root, or with sudo).
-#   ./bootstrap.sh main   install missing packages, build (RelWithDebInfo), run the embedded demo
-#   ./bootstrap.sh test   install missing packages, build, run the whole test suite with ctest
-#   ./bootstrap.sh build  install missing packages and build only
+#   ./bootstrap.sh main   install the main packages, build the `sievebench` binary only (RelWithDebInfo,
+#                         no tests), run the embedded demo
+#   ./bootstrap.sh test   install the main and test packages, build everything, run the whole test suite
+#   ./bootstrap.sh build  install the main and test packages and build everything
 # Environment: BUILD_DIR (default ./build), JOBS (default: number of cores), CTEST_ARGS (extra ctest args).
 set -euo pipefail
 cd "$(dirname "$0")"
 BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
 
-PACKAGES=(cmake g++ make git pkg-config libeigen3-dev libsqlite3-dev sqlite3 nlohmann-json3-dev
-          libceres-dev libgtest-dev libgmock-dev libcli11-dev libssl-dev gnuplot-nox
-          slurm-wlm munge)
+# What the binary, its charts and the README examples need (sqlite3: the README's SQL example).
+MAIN_PACKAGES=(cmake g++ make git pkg-config libeigen3-dev libsqlite3-dev sqlite3 nlohmann-json3-dev
+               libceres-dev libcli11-dev libssl-dev gnuplot-nox)
+# What the test suite adds: GoogleTest, a local Slurm for the slurm-labelled tests, a headless browser
+# for the HTML report test.
+TEST_PACKAGES=(libgtest-dev libgmock-dev slurm-wlm munge chromium)
 
 install_packages() {
   local missing=()
-  for p in "${PACKAGES[@]}"; do
+  for p in "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if ((${#missing[@]})); then
@@ -27,22 +31,25 @@ install_packages() {
   fi
 }
 
+# build [TARGET]: configure (tests only when building everything) and build TARGET or everything.
 build() {
-  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-  cmake --build "$BUILD_DIR" -j "$JOBS"
+  local tests=ON
+  [ -z "${1:-}" ] || tests=OFF
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSIEVEBENCH_BUILD_TESTS=$tests >/dev/null
+  cmake --build "$BUILD_DIR" -j "$JOBS" ${1:+--target "$1"}
 }
 
 case "${1:-}" in
   main)
-    install_packages; build
+    install_packages "${MAIN_PACKAGES[@]}"; build sievebench
     "$BUILD_DIR/cli/sievebench" demo
     ;;
   test)
-    install_packages; build
+    install_packages "${MAIN_PACKAGES[@]}" "${TEST_PACKAGES[@]}"; build
     ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" ${CTEST_ARGS:-}
     ;;
   build)
-    install_packages; build
+    install_packages "${MAIN_PACKAGES[@]}" "${TEST_PACKAGES[@]}"; build
     ;;
   *)
     echo "usage: ./bootstrap.sh main|test|build" >&2

@@ -36,7 +36,7 @@ Action setup_demo(CLI::App& app) {
     { jobs::Service init = jobs::Service::open(o->db_path, jobs::DbAccess::create); }
     const jobs::SubmitReport r = jobs::submit_sweep(jobs::demo_sweep_json(), std::filesystem::current_path(),
                                                     o->db_path, false, jobs::SystemClock{});
-    print_submit_report(r, o->db_path, std::cout);
+    print_submit_report(r, o->db_path, std::cout, std::cerr);
     const int rc = run_work(*o);
     jobs::Service s = jobs::Service::open(o->db_path, jobs::DbAccess::read_only);
     std::cout << "\n";

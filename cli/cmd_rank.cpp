@@ -22,6 +22,7 @@ Action setup_rank(CLI::App& app) {
     std::string db = "./sievebench.db", sweep;
     jobs::BenchmarkOptions benchmark;
     Format format = Format::table;
+    std::string table = "models";
   };
   auto o = std::make_shared<Options>();
   add_db_option(app, o->db);
@@ -45,6 +46,11 @@ Action setup_rank(CLI::App& app) {
       ->check(CLI::Range(1000, 1000000))
       ->capture_default_str();
   add_format_option(app, o->format);
+  app.add_option("--table", o->table,
+                 "with --format csv: which table to write (one table per CSV): models, summary, parameter_spread, "
+                 "noise_floor")
+      ->check(CLI::IsMember(rank_csv_tables()))
+      ->capture_default_str();
   return [o]() {
     const jobs::BenchmarkReport r = jobs::benchmark_database(o->db, o->sweep, o->benchmark);
     if (r.overall.n_runs == 0 || r.overall.models.empty()) {
@@ -52,7 +58,7 @@ Action setup_rank(CLI::App& app) {
                                " (run `sievebench fit` first)" +
                                (r.overall.verdict.empty() ? std::string() : ": " + r.overall.verdict));
     }
-    print_benchmark(r, o->format, std::cout);
+    print_benchmark(r, o->format, std::cout, o->table);
     return kExitOk;
   };
 }

@@ -1,10 +1,13 @@
 // `sievebench show JOB`: the job, its attempt history, its run summary and the seed-to-seed spread of
-// the fitted parameters at its operating point (jobs::point_parameter_spread).
+// the fitted parameters at its operating point (jobs::point_parameter_spread). table: sections job,
+// attempts, run, parameter_spread with ISO 8601 UTC times; csv: the attempts (Unix seconds); json:
+// everything (Unix seconds).
 #include <cmath>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include <nlohmann/json.hpp>
 
@@ -104,10 +107,12 @@ Action setup_show(CLI::App& app) {
       std::cout << j.dump(2) << "\n";
       return kExitOk;
     }
+    const auto when = [](std::optional<double> t) { return t ? Cell(iso_utc(*t)) : Cell(); };
     Table attempts{{"attempt", "outcome", "worker", "started_at", "ended_at", "reason", "exit_code", "signal", "message"}, {}};
     for (const db::AttemptRow& a : d->attempts) {
       attempts.rows.push_back({static_cast<std::int64_t>(a.n), std::string(db::to_string(a.outcome)), a.worker_id,
-                               a.started_at, a.ended_at ? Cell(*a.ended_at) : Cell(),
+                               o->format == Format::csv ? Cell(a.started_at) : when(a.started_at),
+                               o->format == Format::csv ? (a.ended_at ? Cell(*a.ended_at) : Cell()) : when(a.ended_at),
                                a.failure_class ? Cell(*a.failure_class) : Cell(),
                                a.exit_code ? Cell(static_cast<std::int64_t>(*a.exit_code)) : Cell(),
                                a.signal ? Cell(static_cast<std::int64_t>(*a.signal)) : Cell(),
@@ -117,20 +122,54 @@ Action setup_show(CLI::App& app) {
       print_table(attempts, Format::csv, std::cout);
       return kExitOk;
     }
-    for (const auto& [key, value] : j.items()) {
-      if (key == "attempts" || key == "run" || key == "parameter_spread") continue;
-      std::cout << key << ": " << (value.is_string() ? value.get<std::string>() : value.dump()) << "\n";
-    }
+    // Sections for people: times in ISO 8601 UTC, numbers to 4 significant digits.
+    const db::JobRow& jr = d->job;
+    const auto field = [](const std::string& key, const std::string& value) {
+      std::cout << "  " << key << ": " << display_text(value) << "\n";
+    };
+    const auto opt_text = [](const auto& v) -> std::string {
+      if (!v) return "-";
+      if constexpr (std::is_same_v<std::decay_t<decltype(*v)>, std::string>) return *v;
+      else return people_number(static_cast<double>(*v));
+    };
+    std::cout << "job " << jr.id.value << "\n";
+    field("sweep", jr.sweep_name + " (id " + std::to_string(jr.sweep_id.value) + ")");
+    field("state", std::string(db::to_string(jr.state)));
+    field("case_key", jr.case_key);
+    field("seed", std::to_string(jr.seed));
+    field("axes", j["axes"].dump());
+    field("priority", std::to_string(jr.priority));
+    field("attempt", std::to_string(jr.attempt) + " of " + std::to_string(jr.max_attempts));
+    field("time_limit_s", opt_text(jr.time_limit_s));
+    if (jr.leased_by) field("leased_by", *jr.leased_by + " until " + iso_utc(jr.leased_until.value_or(NAN)));
+    if (jr.progress) field("progress", people_number(100.0 * *jr.progress) + " %");
+    if (jr.failure_class) field("failure_class", *jr.failure_class);
+    if (jr.last_error) field("last_error", *jr.last_error);
+    field("created_at", iso_utc(jr.created_at));
+    field("finished_at", jr.finished_at ? iso_utc(*jr.finished_at) : "-");
+    std::cout << "  scene: sievebench scene --job " << jr.id.value << " --db " << display_text(o->db) << "\n";
     std::cout << "\nattempts:\n";
     print_table(attempts, Format::table, std::cout);
+    std::cout << "\nrun:";
+    if (!d->run) {
+      std::cout << " none\n";
+    } else {
+      const db::RunSummary& r = *d->run;
+      std::cout << "\n";
+      field("run_id", std::to_string(r.id.value));
+      field("attempt", std::to_string(r.attempt));
+      field("stop_reason", r.stop_reason);
+      field("git_hash", r.git_hash);
+      field("wall_time_s", people_number(r.wall_time_s));
+      field("n_steps", std::to_string(r.n_steps));
+      field("n_fits", std::to_string(r.n_fits));
+    }
     nlohmann::json run = j["run"];
     const nlohmann::json resolution = run.is_object() && run.contains("resolution") ? run["resolution"] : nlohmann::json();
-    if (run.is_object()) run.erase("resolution");
-    std::cout << "\nrun: " << (d->run ? run.dump() : "none") << "\n";
     if (resolution.is_object()) {
       // The automatic resolution (jobs/analysis/auto_resolution.h): the chosen setting and why.
-      std::cout << "resolution: auto (" << resolution.value("source", "?") << ") setting "
-                << resolution.value("setting", nlohmann::json::object()).dump() << "\n  "
+      std::cout << "  resolution: auto (" << resolution.value("source", "?") << ") setting "
+                << resolution.value("setting", nlohmann::json::object()).dump() << "\n    "
                 << resolution.value("reason", "") << "\n";
     }
     if (!spread_table.rows.empty()) {

@@ -38,6 +38,7 @@ Action setup_simulate(CLI::App& app) {
       ->default_str("./sievebench.db");
   return [o]() {
     solver::Scene scene = load_scene_file(o->scene);
+    print_scene_warnings(scene, o->scene, std::cerr);
     ProgressLine progress("simulate", !o->quiet && ProgressLine::is_terminal());
     solver::RunHooks hooks;
     hooks.on_progress = [&progress](const solver::Progress& p) {

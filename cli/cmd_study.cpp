@@ -67,12 +67,27 @@ Table study_table(const jobs::Study& s) {
 }
 
 std::string header_text(const jobs::Study& s) {
-  std::string h = "study " + s.sweep_name + " (sweep " + std::to_string(s.sweep_id) + ")\nreference: ";
+  std::string h = "study " + s.sweep_name + " (sweep " + std::to_string(s.sweep_id) + ")\n";
+  if (!s.physical_axes.empty()) {
+    std::string listed;
+    for (const std::string& a : s.physical_axes) listed += (listed.empty() ? "" : ", ") + a;
+    h += "operating points (physical axes, each compared with its own reference): " + listed + "\n";
+  }
+  h += "reference: ";
   if (s.reference_index < 0) {
     h += "none (no setting has a done run without an unstable one)";
   } else {
-    h += setting_text(s.options.reference);
-    h += "; reference noise (max |R_seed - R_mean| over its seeds): ";
+    std::string refs;
+    for (int r : s.references) {
+      if (r < 0) continue;
+      std::vector<jobs::AxisValue> numerical;
+      for (const auto& av : s.settings[static_cast<std::size_t>(r)].setting)
+        if (jobs::is_numerical_setting(av.first)) numerical.push_back(av);
+      const std::string t = setting_text(numerical);
+      if (refs.find(t) == std::string::npos) refs += (refs.empty() ? "" : "; ") + t;
+    }
+    h += refs + " (" + s.reference_rule + ")";
+    h += "\nreference noise (max |R_seed - R_mean| over its seeds): ";
     h += std::isnan(s.reference_noise) ? std::string("n/a (fewer than 2 seeds)") : cell_text(s.reference_noise);
   }
   h += "\ntolerance: max_abs_delta_r <= " + cell_text(s.options.tolerance_max_abs_delta_r) + "\n";
@@ -94,6 +109,8 @@ nlohmann::json study_json(const jobs::Study& s, const Table& t) {
     for (const auto& [p, v] : s.options.reference) ref[p] = nlohmann::json::parse(v, nullptr, false);
   }
   out["reference"] = ref;
+  out["reference_rule"] = s.reference_rule;
+  out["physical_axes"] = s.physical_axes;
   out["reference_noise"] = std::isnan(s.reference_noise) ? nlohmann::json(nullptr) : nlohmann::json(s.reference_noise);
   out["tolerance_max_abs_delta_r"] = s.options.tolerance_max_abs_delta_r;
   nlohmann::json rows = nlohmann::json::array();
@@ -114,6 +131,13 @@ nlohmann::json study_json(const jobs::Study& s, const Table& t) {
     }
     row["pareto"] = s.settings[i].pareto;
     row["failure_message"] = s.settings[i].failure_message;
+    row["reference_setting"] = nullptr;
+    if (s.settings[i].reference >= 0) {
+      nlohmann::json r = nlohmann::json::object();
+      for (const auto& [p, v] : s.settings[static_cast<std::size_t>(s.settings[i].reference)].setting)
+        r[p] = nlohmann::json::parse(v, nullptr, false);
+      row["reference_setting"] = std::move(r);
+    }
     rows.push_back(std::move(row));
   }
   out["settings"] = std::move(rows);
@@ -136,8 +160,9 @@ Action setup_study(CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--reference", o->reference,
-                 "reference setting, AXIS=VALUE per axis (JSON Pointer or its last token; default: the setting "
-                 "with the largest median particle-steps and no unstable run)")
+                 "reference setting, AXIS=VALUE per numerical-setting axis (JSON Pointer or its last token), applied "
+                 "at every operating point; default: the most accurate scheme (integrator order) at its finest "
+                 "time step, among settings with a done run and no unstable one")
       ->check([](const std::string& s) {
         const auto eq = s.find('=');
         return eq == std::string::npos || eq == 0 || eq + 1 == s.size() ? std::string("expected AXIS=VALUE, got '" + s + "'")

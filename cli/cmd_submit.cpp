@@ -25,7 +25,7 @@ Action setup_submit(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   add_db_option(app, o->db);
-  app.add_flag("--dry-run", o->submit.dry_run, "validate and count the jobs; write nothing");
+  app.add_flag("--dry-run", o->submit.dry_run, "validate, count and list the jobs (axes, seed, case key); write nothing");
   CLI::Option* as = app.add_option("--as", o->as_name, "store the sweep under NAME (a new version of a changed sweep)");
   app.add_flag("--append", o->submit.append,
                "add the file's axis values and seeds to the existing sweep of that name (same base scene, axis "
@@ -34,7 +34,7 @@ Action setup_submit(CLI::App& app) {
     if (as->count() > 0) o->submit.as_name = o->as_name;
     try {
       const jobs::SubmitReport r = jobs::submit_sweep_file(o->sweep, o->db, o->submit, jobs::SystemClock{});
-      print_submit_report(r, o->db, std::cout);
+      print_submit_report(r, o->db, std::cout, std::cerr);
       return kExitOk;
     } catch (const jobs::ProblemsError& e) {
       print_problems(o->sweep, e, std::cerr);

@@ -45,4 +45,12 @@ void ProgressLine::finish() {
   }
 }
 
+double queue_fraction(std::int64_t finished, std::int64_t todo, const std::vector<std::optional<double>>& running) {
+  if (todo <= 0) return 1.0;
+  double partial = 0.0;
+  for (const std::optional<double>& p : running)
+    if (p && std::isfinite(*p)) partial += std::fmin(std::fmax(*p, 0.0), 1.0);
+  return std::fmin((static_cast<double>(finished) + partial) / static_cast<double>(todo), 1.0);
+}
+
 }  // namespace sievebench::cli

@@ -2,7 +2,10 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace sievebench::cli {
 
@@ -20,6 +23,7 @@ class ProgressLine {
   void finish();
 
   static bool is_terminal();
+  bool enabled() const { return enabled_; }
 
  private:
   std::string label_;
@@ -28,5 +32,10 @@ class ProgressLine {
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;
 };
+
+// Fraction of a queue's work done: (finished + sum of the running jobs' progress) / todo, where a
+// job's progress is its stored fraction of steps done (settle + simulated time, jobs.progress, in
+// [0, 1]; absent counts 0). `todo` = jobs to finish (finished included); 1 when nothing is to do.
+double queue_fraction(std::int64_t finished, std::int64_t todo, const std::vector<std::optional<double>>& running);
 
 }  // namespace sievebench::cli

@@ -1,6 +1,7 @@
 #include "cli/ranking_output.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -11,12 +12,7 @@ namespace sievebench::cli {
 
 Cell number_cell(double v) { return std::isfinite(v) ? Cell(v) : Cell(); }
 
-Cell rounded_cell(double v) {
-  if (!std::isfinite(v)) return Cell();
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", v);
-  return Cell(std::string(buf));
-}
+Cell rounded_cell(double v) { return std::isfinite(v) ? Cell(people_number(v)) : Cell(); }
 
 namespace {
 
@@ -209,6 +205,22 @@ json benchmark_json(const jobs::Benchmark& b) {
   return j;
 }
 
+// The columns of each csv section (csv_rows fills exactly these, besides section/parameter/value).
+const std::vector<std::pair<std::string, std::vector<const char*>>> kCsvSections = {
+    {"summary", {"n_points", "n_seeds", "blocks", "noise_floor", "friedman_p", "iman_davenport_p", "nemenyi_cd", "verdict"}},
+    {"models",
+     {"model", "group", "mean_rank", "mean_rank_lo", "mean_rank_hi", "win_rate", "win_rate_lo", "win_rate_hi",
+      "cross_seed_error", "error_over_noise_floor", "in_sample_rmse", "mean_delta_aicc", "failures", "blocks"}},
+    {"parameter_spread", {"model", "param", "blocks", "mean", "seed_sd", "median_wald_se", "sd_over_se"}},
+    {"noise_floor", {"point", "curve", "n_seeds", "loo_rms", "loo_max", "sigma"}},
+};
+
+std::vector<const char*> csv_section_columns(const std::string& name) {
+  for (const auto& [n, c] : kCsvSections)
+    if (n == name) return c;
+  throw std::invalid_argument("unknown rank table '" + name + "'");
+}
+
 void csv_rows(const jobs::Benchmark& b, const std::string& parameter, const std::string& value, Table& t) {
   const std::size_t w = t.columns.size();
   auto row = [&](const std::string& section) {
@@ -289,6 +301,12 @@ void print_text(const jobs::Benchmark& b, std::ostream& out, const std::string& 
 
 }  // namespace
 
+std::vector<std::string> rank_csv_tables() {
+  std::vector<std::string> out;
+  for (const auto& [n, c] : kCsvSections) out.push_back(n);
+  return out;
+}
+
 std::vector<std::string> group_sentences(const jobs::Benchmark& b) {
   std::vector<std::string> out;
   for (std::size_t g = 0; g < b.groups.size(); ++g) {
@@ -305,7 +323,7 @@ std::vector<std::string> group_sentences(const jobs::Benchmark& b) {
   return out;
 }
 
-void print_benchmark(const jobs::BenchmarkReport& r, Format format, std::ostream& out) {
+void print_benchmark(const jobs::BenchmarkReport& r, Format format, std::ostream& out, const std::string& csv_table) {
   const jobs::Benchmark& b = r.overall;
   if (format == Format::json) {
     json j = benchmark_json(b);
@@ -321,14 +339,27 @@ void print_benchmark(const jobs::BenchmarkReport& r, Format format, std::ostream
     return;
   }
   if (format == Format::csv) {
-    Table t{{"section", "parameter", "value", "model", "group", "mean_rank", "mean_rank_lo", "mean_rank_hi",
-             "win_rate", "win_rate_lo", "win_rate_hi", "cross_seed_error", "error_over_noise_floor", "in_sample_rmse",
-             "mean_delta_aicc", "failures", "blocks", "param", "mean", "seed_sd", "median_wald_se", "sd_over_se",
-             "point", "curve", "n_seeds", "loo_rms", "loo_max", "sigma", "n_points", "noise_floor", "friedman_p",
-             "iman_davenport_p", "nemenyi_cd", "verdict"},
-            {}};
-    csv_rows(b, "", "", t);
-    for (const auto& br : r.by_parameter) csv_rows(br.benchmark, br.parameter, br.value, t);
+    // One table per CSV: the rows of one section, with its own columns.
+    const auto cols = csv_section_columns(csv_table);
+    Table all{{"section", "parameter", "value"}, {}};
+    for (const auto& [name, c] : kCsvSections)
+      for (const char* col : c)
+        if (std::find(all.columns.begin(), all.columns.end(), col) == all.columns.end()) all.columns.emplace_back(col);
+    csv_rows(b, "", "", all);
+    for (const auto& br : r.by_parameter) csv_rows(br.benchmark, br.parameter, br.value, all);
+    Table t{{"parameter", "value"}, {}};
+    std::vector<std::size_t> index{1, 2};
+    for (const char* c : cols) {
+      t.columns.emplace_back(c);
+      index.push_back(static_cast<std::size_t>(std::find(all.columns.begin(), all.columns.end(), c) - all.columns.begin()));
+    }
+    const std::string section = csv_table == "models" ? "model" : csv_table;
+    for (const auto& row : all.rows) {
+      if (std::get<std::string>(row[0]) != section) continue;
+      std::vector<Cell> cells;
+      for (std::size_t i : index) cells.push_back(row[i]);
+      t.rows.push_back(std::move(cells));
+    }
     print_table(t, Format::csv, out);
     return;
   }

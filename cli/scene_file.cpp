@@ -6,6 +6,7 @@
 #include "jobs/io/input_file.h"
 #include "jobs/io/problem.h"
 #include "jobs/documents/scene_json.h"
+#include "solver/sanity.h"
 
 namespace sievebench::cli {
 
@@ -22,6 +23,12 @@ solver::Scene load_scene_file(const std::filesystem::path& path) {
     }
     throw jobs::ProblemsError(std::move(named));
   }
+}
+
+std::size_t print_scene_warnings(const solver::Scene& scene, const std::string& context, std::ostream& err) {
+  const std::vector<solver::Problem> warnings = solver::sanity_warnings(scene);
+  for (const solver::Problem& w : warnings) err << "warning: " << context << ": " << w.path << ": " << w.message << "\n";
+  return warnings.size();
 }
 
 }  // namespace sievebench::cli

@@ -1,19 +1,48 @@
 #include "cli/table.h"
 
 #include <algorithm>
-#include <iomanip>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "jobs/io/json_reader.h"
+
 namespace sievebench::cli {
+
+namespace {
+// Terminal width the table format fits (0 = unlimited, `--wide`).
+std::size_t g_table_width = kTableWidth;
+}  // namespace
 
 void add_format_option(CLI::App& app, Format& format) {
   const std::map<std::string, Format> names{{"table", Format::table}, {"csv", Format::csv}, {"json", Format::json}};
-  app.add_option("--format", format, "output format: table, csv or json")
-      ->transform(CLI::CheckedTransformer(names, CLI::ignore_case))
+  // The transformer's own description ("ENUM:value in {csv->1,...}") is replaced by the names.
+  app.add_option("--format", format, "output format (default table)")
+      ->transform(CLI::CheckedTransformer(names, CLI::ignore_case).description(""))
+      ->type_name("table|csv|json")
       ->default_str("table");
+  app.add_flag_callback(
+      "--wide", [] { g_table_width = 0; },
+      "table format: every column on one line however wide (default: wrap into blocks of at most " +
+          std::to_string(kTableWidth) + " columns, each repeating the first column)");
+}
+
+void set_table_width(std::size_t width) { g_table_width = width; }
+
+std::string people_number(double v) {
+  if (std::isnan(v)) return "nan";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+std::string exact_number(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+  return jobs::number_text(v);
 }
 
 void add_db_option(CLI::App& app, std::string& db_path) {
@@ -25,14 +54,20 @@ std::string cell_text(const Cell& cell, bool exact) {
     bool exact;
     std::string operator()(std::monostate) const { return {}; }
     std::string operator()(std::int64_t v) const { return std::to_string(v); }
-    std::string operator()(double v) const {
-      std::ostringstream o;
-      o << std::setprecision(exact ? 17 : 10) << v;
-      return o.str();
-    }
+    std::string operator()(double v) const { return exact ? exact_number(v) : people_number(v); }
     std::string operator()(const std::string& v) const { return v; }
   };
   return std::visit(V{exact}, cell);
+}
+
+std::string iso_utc(double unix_s) {
+  if (!std::isfinite(unix_s)) return {};
+  const std::time_t t = static_cast<std::time_t>(std::floor(unix_s));
+  std::tm tm{};
+  if (!gmtime_r(&t, &tm)) return {};
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
 }
 
 std::string csv_field(const std::string& s) {
@@ -123,6 +158,40 @@ void TableWriter::line(const std::vector<std::string>& cells) {
 }
 
 void TableWriter::flush_buffer() {
+  // Wrapped into column blocks when the whole table is buffered (finish before buffer_rows rows) and
+  // wider than the width: block b shows column 0 and the next columns that fit.
+  std::size_t total = 0;
+  for (std::size_t w : width_) total += w + 2;
+  if (finished_ && g_table_width > 0 && total > g_table_width + 2 && columns_.size() > 2) {
+    std::size_t next = 1;
+    bool first = true;
+    while (next < columns_.size()) {
+      std::vector<std::size_t> cols{0};
+      std::size_t used = width_[0];
+      while (next < columns_.size() && (cols.size() == 1 || used + 2 + width_[next] <= g_table_width)) {
+        used += 2 + width_[next];
+        cols.push_back(next++);
+      }
+      if (!first) out_ << "\n";
+      first = false;
+      const auto pick = [&](const std::vector<std::string>& r) {
+        std::vector<std::string> out;
+        for (std::size_t c : cols) out.push_back(c < r.size() ? r[c] : std::string());
+        return out;
+      };
+      const std::vector<std::size_t> all_width = width_;
+      std::vector<std::size_t> w;
+      for (std::size_t c : cols) w.push_back(all_width[c]);
+      width_ = w;
+      line(pick(columns_));
+      for (const auto& r : buffer_) line(pick(r));
+      width_ = all_width;
+    }
+    buffer_.clear();
+    buffer_.shrink_to_fit();
+    streaming_ = true;
+    return;
+  }
   line(columns_);
   for (const auto& r : buffer_) line(r);
   buffer_.clear();
@@ -169,7 +238,7 @@ void TableWriter::row(const std::vector<Cell>& cells) {
 
 void TableWriter::finish() {
   if (finished_) return;
-  finished_ = true;
+  finished_ = true;  // before flush_buffer: the whole table is known, it may be wrapped
   switch (format_) {
     case Format::csv: break;
     case Format::json: out_ << (any_row_ ? "\n]\n" : "[]\n"); break;

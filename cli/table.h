@@ -21,14 +21,27 @@ struct Table {
   std::vector<std::vector<Cell>> rows;
 };
 
-// Adds `--format table|csv|json` (default table).
+// Width the table format fits by default (characters).
+inline constexpr std::size_t kTableWidth = 120;
+
+// Adds `--format table|csv|json` (default table) and `--wide` (table format: no wrapping).
 void add_format_option(CLI::App& app, Format& format);
+
+// Width the table format wraps at; 0 = never (what --wide sets). For tests.
+void set_table_width(std::size_t width);
+
+// A number for people: at most 4 significant digits (printf %.4g: 1.806, 6.371e-31, 1.5e+06).
+std::string people_number(double v);
+// A number for machines: the shortest text that reads back to the same double (0.025, not
+// 0.025000000000000001; integral values without a decimal point); nan, inf, -inf as such.
+std::string exact_number(double v);
 
 // Adds `--db PATH` (default ./sievebench.db).
 void add_db_option(CLI::App& app, std::string& db_path);
 
-// Doubles are written with up to 10 significant digits in the table format and round-trip exact
-// (17 digits) in csv and json. In the table format (for people) every control character of a
+// Doubles are written as people_number in the table format and as exact_number in csv (json:
+// nlohmann's shortest round-trip form). A table wider than the width (kTableWidth unless --wide) is
+// wrapped into blocks of columns, each repeating the first column, when it is printed whole. In the table format (for people) every control character of a
 // header or cell is escaped (display_text), so names cannot move the cursor or forge lines.
 void print_table(const Table& table, Format format, std::ostream& out);
 
@@ -63,6 +76,9 @@ class TableWriter {
 std::string display_text(const std::string& s);
 
 std::string cell_text(const Cell& cell, bool exact = false);
+
+// Unix seconds as ISO 8601 UTC to the second ("2026-12-17T13:52:04Z"); "" if not finite.
+std::string iso_utc(double unix_s);
 
 // One CSV field (RFC 4180): quoted, with doubled quotes, when it holds a comma, quote or newline.
 std::string csv_field(const std::string& s);

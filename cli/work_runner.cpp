@@ -2,7 +2,9 @@
 
 #include <chrono>
 #include <iostream>
+#include <optional>
 #include <sstream>
+#include <vector>
 
 #include "cli/progress.h"
 #include "cli/stop_signals.h"
@@ -31,12 +33,15 @@ int run_work(const WorkRequest& rq) {
     return n.queued + n.running + service.fits_pending() > 0;
   };
   auto tick = [&] {
+    if (!progress.enabled()) return;
     const db::StateCounts n = service.counts();
     const std::int64_t todo = n.total() - finished_before;
     const std::int64_t finished = n.done + n.failed + n.cancelled - finished_before;
+    std::vector<std::optional<double>> running;
+    for (const db::RunningJob& r : service.running()) running.push_back(r.progress);
     std::ostringstream detail;
     detail << finished << "/" << todo << " jobs, " << n.running << " running, " << n.failed << " failed";
-    progress.update(todo > 0 ? static_cast<double>(finished) / static_cast<double>(todo) : 1.0, detail.str());
+    progress.update(queue_fraction(finished, todo, running), detail.str());
   };
   const jobs::PoolSummary sum = jobs::drive(backend, po, signals.count, has_work, tick);
   progress.finish();

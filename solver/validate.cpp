@@ -11,6 +11,7 @@
 #include "solver/deck/deck_motion.h"
 #include "solver/integrate/integrator.h"
 #include "solver/material.h"
+#include "solver/sanity.h"
 #include "solver/shape/shape_library.h"
 #include "solver/shape/shape_properties.h"
 #include "solver/simulation.h"
@@ -482,6 +483,98 @@ void check_run(Checker& c, const Scene& s, bool material_ok, bool motion_ok) {
   }
 }
 
+
+// ---- Sanity warnings (sanity_warnings): unusual but possible values --------------------------------
+// Errors (validate) are values no screen can have (throw number > kMaxThrowNumber, amplitude >= half
+// the deck, particles larger than the box or the deck, a fill box that cannot hold the inventory);
+// warnings are values a real study may choose but that usually mean a unit slip or a too soft
+// contact. README "Scenes: limits" lists both.
+
+// Throw numbers of screening machines: 1 to 6 for vibrating screens, high-frequency screens below 10.
+constexpr double kWarnThrowNumber = 10.0;
+// A path semi-axis beyond 10 % of the deck length (screens move mm on m: 0.2-1 %).
+constexpr double kWarnAmplitudeOverLength = 0.1;
+// Peak overlap at the expected impact speed, as a fraction of the smaller contact radius. Soft-sphere
+// DEM keeps overlaps to ~0.1-1 % of the radius (Cundall & Strack 1979; the softened stiffness
+// literature accepts up to a few %); beyond 5 % packing density and passage change.
+constexpr double kWarnOverlapFraction = 0.05;
+
+// Smallest contact radius of a class [m]: the sphere radius, or a clump's smallest member radius.
+double min_contact_radius_m(const Scene& s, const SizeClass& sc) {
+  if (std::holds_alternative<SphereShape>(sc.shape)) return 0.5 * sc.diameter_m;
+  const ShapeProperties sp = shape_properties(sc.shape, sc.diameter_m, s.particles.density_kg_m3);
+  return sp.radius_m.empty() ? 0.5 * sc.diameter_m : *std::min_element(sp.radius_m.begin(), sp.radius_m.end());
+}
+
+// Height [m] above the deck top from which the fill falls at most: the fill box's top face, or the
+// highest imported particle centre.
+double fill_height_m(const Scene& s) {
+  if (const auto* rp = std::get_if<RandomPacking>(&s.particles.packing)) return rp->z_max_m.value_or(s.deck.side_wall_height_m);
+  double h = 0.0;
+  for (const auto& p : std::get<ImportedPacking>(s.particles.packing).particles) h = std::max(h, p.z_m);
+  return h;
+}
+
+void warn_motion(Checker& c, const Scene& s) {
+  const auto [amplitude_m, amplitude_path] = motion_amplitude(s.motion);
+  if (amplitude_m > kWarnAmplitudeOverLength * s.deck.length_m) {
+    c.add(amplitude_path, "amplitude " + num(amplitude_m) + " m is " + num(100.0 * amplitude_m / s.deck.length_m) +
+                              " % of the deck length " + num(s.deck.length_m) +
+                              " m; screens move a few mm on a deck of metres (lengths are in metres: 2 mm is 0.002)");
+  }
+  const double g_normal = s.gravity_m_s2 * std::cos(s.deck.inclination_rad);
+  if (!(g_normal > 0.0)) return;
+  const double w = 2.0 * std::numbers::pi * frequency_hz(s.motion);
+  const double gamma = w * w * normal_amplitude_m(s.motion) / g_normal;
+  if (gamma > kWarnThrowNumber) {
+    c.add("/motion", "throw number " + num(gamma) + " (peak normal deck acceleration / g cos(inclination)) is above " +
+                         "the range of screening machines (1 to 6, high-frequency screens up to " +
+                         num(kWarnThrowNumber) + "): check frequency_hz and " + amplitude_path.substr(8));
+  }
+}
+
+// Peak overlap of the linear spring at the expected impact speed: an undamped linear contact of
+// stiffness k and reduced mass m* hit at normal speed v reaches delta = v sqrt(m*/k) (damping only
+// lowers it, so this is an upper bound). v ~ max(peak deck speed 2 pi f A, free fall from the fill
+// height sqrt(2 g h_fill)). Checked for every class pair and class-wall pair against the smaller
+// contact radius of the pair. Linear spring-dashpot law only (the stiffness k_n of PairParams).
+void warn_overlap(Checker& c, const Scene& s) {
+  const MaterialTable t = derive_material(s);
+  const double v = std::max(peak_deck_speed(s.motion), std::sqrt(2.0 * std::max(0.0, s.gravity_m_s2) * fill_height_m(s)));
+  if (!(v > 0.0 && std::isfinite(v))) return;
+  const auto& classes = s.particles.classes;
+  struct Worst {
+    double ratio = 0.0;
+    std::string pair, field;
+    double k_n = 0.0;
+  } worst;
+  const auto consider = [&](const PairParams& p, double r_m, const std::string& pair, const std::string& field) {
+    if (!(p.k_n > 0.0 && p.m_eff > 0.0 && r_m > 0.0)) return;
+    const double ratio = v * std::sqrt(p.m_eff / p.k_n) / r_m;
+    if (ratio > worst.ratio) worst = {ratio, pair, field, p.k_n};
+  };
+  const auto field_of = [](const char* kind, const ContactParams& cp) {
+    return std::string("/material/") + kind + (cp.normal_stiffness_n_per_m ? "/normal_stiffness_n_per_m" : "/collision_time_s");
+  };
+  for (int i = 0; i < t.n_classes; ++i) {
+    const double ri = min_contact_radius_m(s, classes[static_cast<std::size_t>(i)]);
+    for (int j = i; j < t.n_classes; ++j) {
+      const double rj = min_contact_radius_m(s, classes[static_cast<std::size_t>(j)]);
+      consider(t.pp(i, j), std::min(ri, rj), "classes " + classes[static_cast<std::size_t>(i)].name + " and " +
+                                                 classes[static_cast<std::size_t>(j)].name,
+               field_of("particle_particle", s.material.particle_particle));
+    }
+    consider(t.pw(i), ri, "class " + classes[static_cast<std::size_t>(i)].name + " on the deck",
+             field_of("particle_wall", s.material.particle_wall));
+  }
+  if (worst.ratio > kWarnOverlapFraction) {
+    c.add(worst.field, "overlap up to " + num(100.0 * worst.ratio) + " % of the radius for " + worst.pair +
+                           " at the expected impact speed " + num(v) + " m/s (linear law: v sqrt(m_eff/k_n), k_n = " +
+                           num(worst.k_n) + " N/m); above " + num(100.0 * kWarnOverlapFraction) +
+                           " % the packing and the passage change: stiffen the contact (shorter collision_time_s)");
+  }
+}
+
 }  // namespace
 
 SceneError::SceneError(std::vector<Problem> problems)
@@ -500,6 +593,15 @@ std::vector<Problem> validate(const Scene& scene) {
   if (!(std::isfinite(scene.gravity_m_s2) && scene.gravity_m_s2 >= 0.0))
     c.add("/gravity_m_s2", "must be >= 0, got " + num(scene.gravity_m_s2));
   return problems;
+}
+
+std::vector<Problem> sanity_warnings(const Scene& scene) {
+  std::vector<Problem> warnings;
+  if (!validate(scene).empty()) return warnings;
+  Checker c(warnings);
+  warn_motion(c, scene);
+  warn_overlap(c, scene);
+  return warnings;
 }
 
 }  // namespace sievebench::solver

@@ -336,6 +336,8 @@ std::vector<RunFitReport> fit_runs(db::Connection& c, const FitSelection& select
     const auto it = contexts.find(r.value);
     if (it == contexts.end()) continue;
     out.push_back(fit_run_in_context(c, r, it->second, options));
+    out.back().position = out.size();
+    out.back().total = runs.size();
     if (on_run) on_run(out.back());
   }
   return out;

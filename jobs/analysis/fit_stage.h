@@ -75,6 +75,7 @@ struct RunFitReport {
   int n_skipped = 0;     // models skipped because they were already fitted (no refit)
   double wall_time_s = 0.0;
   std::string note;      // RunTarget::note
+  std::size_t position = 0, total = 0;  // fit_runs: this is run `position` (1-based) of `total`
 };
 
 // Fits one stored run and writes the rows; `scene_json` is its job's params_json and

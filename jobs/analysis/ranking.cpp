@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <map>
@@ -528,6 +529,7 @@ struct Assembled {
   std::vector<BlockData> blocks;
   std::vector<ParameterSample> samples;
   std::vector<json> point_axes;  // per point
+  std::vector<std::string> point_sweep;  // per point: its sweep's name
   int n_runs = 0;
 };
 
@@ -537,7 +539,11 @@ Assembled assemble(db::Connection& c, const BenchmarkOptions& options) {
   std::map<std::int64_t, RunData> runs;
   for (const db::RunPoint& rp : db::list_run_points(c, options.sweep)) {
     auto [it, inserted] = point_of_json.emplace(rp.point_json, static_cast<int>(point_of_json.size()));
-    if (inserted) a.point_axes.push_back(json::parse(rp.axes_json, nullptr, false));
+    if (inserted) {
+      a.point_axes.push_back(json::parse(rp.axes_json, nullptr, false));
+      const std::optional<db::SweepRow> sw = db::get_sweep(c, rp.sweep);
+      a.point_sweep.push_back(sw ? sw->name : std::to_string(rp.sweep.value));
+    }
     RunData rd;
     rd.run = rp.run.value;
     rd.point = it->second;
@@ -592,6 +598,9 @@ Assembled assemble(db::Connection& c, const BenchmarkOptions& options) {
     b.point = key.first;
     b.scope = key.second;
     b.point_label = point_label_of(a.point_axes[static_cast<std::size_t>(b.point)]);
+    // Points of several sweeps (different base scenes) are told apart by their sweep's name.
+    if (std::adjacent_find(a.point_sweep.begin(), a.point_sweep.end(), std::not_equal_to<>()) != a.point_sweep.end())
+      b.point_label = a.point_sweep[static_cast<std::size_t>(b.point)] + ": " + b.point_label;
     b.curve = curve_name(rds.front()->target, b.scope);
     // Common grid: the first seed's times up to the earliest end of any seed.
     double t_end = std::numeric_limits<double>::infinity();

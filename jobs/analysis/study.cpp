@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <stdexcept>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -16,6 +17,7 @@
 #include "db/sweep_store.h"
 #include "fitting/curve.h"
 #include "jobs/io/json_reader.h"
+#include "solver/integrate/integrator.h"
 
 namespace sievebench::jobs {
 namespace {
@@ -162,6 +164,20 @@ std::string setting_text(const std::vector<AxisValue>& s) {
 
 }  // namespace
 
+bool is_numerical_setting(const std::string& a) {
+  const auto starts = [&](std::string_view p) { return a.compare(0, p.size(), p) == 0; };
+  const auto ends = [&](std::string_view p) {
+    return a.size() >= p.size() && a.compare(a.size() - p.size(), p.size(), p) == 0;
+  };
+  if (starts("/run/")) return true;
+  if (starts("/material/")) return ends("/collision_time_s") || ends("/normal_stiffness_n_per_m");
+  if (starts("/particles/classes/") && a.find("/shape/") != std::string::npos) {
+    for (std::string_view key : {"/sphere_count", "/spheres_across", "/spheres_x", "/spheres_y", "/spheres_z"})
+      if (ends(key)) return true;
+  }
+  return false;
+}
+
 std::string to_string(Verdict v) {
   switch (v) {
     case Verdict::reference: return "reference";
@@ -240,41 +256,135 @@ Study analyse_study(std::string sweep_name, std::int64_t sweep_id, std::vector<s
     s.median_sphere_steps = median(spheres);
   }
 
-  int ref = -1;
+  // Operating points: equal values of the physical axes.
+  for (const std::string& a : study.axes)
+    if (!is_numerical_setting(a)) study.physical_axes.push_back(a);
+  if (study.physical_axes.size() == study.axes.size()) {
+    std::string listed;
+    for (const std::string& a : study.axes) listed += (listed.empty() ? "" : ", ") + a;
+    throw std::invalid_argument(
+        "sweep '" + study.sweep_name + "' is not a study: " +
+        (study.axes.empty() ? std::string("it has no axes")
+                            : "its axes (" + listed + ") are physical parameters, not numerical settings") +
+        ". A study compares numerical settings of the same physics (time step /run/time_step/..., "
+        "/run/integrator, /run/neighbor_skin_m, /material/<kind>/collision_time_s, clump sphere counts) "
+        "against a reference; compare operating points with `rank` or `predict`");
+  }
+  std::vector<std::vector<std::size_t>> points;  // settings per operating point, sweep order
+  for (std::size_t i = 0; i < study.settings.size(); ++i) {
+    SettingSummary& s = study.settings[i];
+    for (const auto& av : s.setting)
+      if (!is_numerical_setting(av.first)) s.operating_point.push_back(av);
+    auto it = std::find_if(points.begin(), points.end(), [&](const std::vector<std::size_t>& g) {
+      return study.settings[g.front()].operating_point == s.operating_point;
+    });
+    if (it == points.end()) {
+      points.emplace_back();
+      it = points.end() - 1;
+    }
+    it->push_back(i);
+  }
+
+  std::vector<AxisValue> wanted;
   if (!options.reference.empty()) {
-    const std::vector<AxisValue> wanted = resolve_reference(options.reference, study.axes);
-    for (std::size_t i = 0; i < study.settings.size(); ++i) {
-      if (!matches(study.settings[i].setting, wanted)) continue;
-      if (ref >= 0) {
-        throw std::invalid_argument("reference " + setting_text(wanted) +
-                                    " matches several settings; give a value for every axis");
+    wanted = resolve_reference(options.reference, study.axes);
+    for (const auto& [pointer, value] : wanted) {
+      if (!is_numerical_setting(pointer)) {
+        throw std::invalid_argument("reference axis " + pointer +
+                                    " is a physical parameter: the reference is chosen at every operating point; "
+                                    "give values of numerical-setting axes only");
       }
-      ref = static_cast<int>(i);
-    }
-    if (ref < 0) throw std::invalid_argument("reference " + setting_text(wanted) + " matches no setting of the sweep");
-    if (study.settings[static_cast<std::size_t>(ref)].n_done == 0) {
-      throw std::invalid_argument("reference " + setting_text(wanted) + " has no done run");
-    }
-  } else {
-    const auto eligible = [](const SettingSummary& s) { return s.n_done > 0 && s.n_unstable == 0; };
-    bool by_spheres = true;
-    for (const SettingSummary& s : study.settings)
-      if (eligible(s) && !std::isfinite(s.median_sphere_steps)) by_spheres = false;
-    const auto work = [&](const SettingSummary& s) { return by_spheres ? s.median_sphere_steps : s.median_particle_steps; };
-    for (std::size_t i = 0; i < study.settings.size(); ++i) {
-      const SettingSummary& s = study.settings[i];
-      if (!eligible(s) || !std::isfinite(work(s))) continue;
-      if (ref < 0 || work(s) > work(study.settings[static_cast<std::size_t>(ref)])) ref = static_cast<int>(i);
     }
   }
-  study.reference_index = ref;
+  const auto eligible = [](const SettingSummary& s) { return s.n_done > 0 && s.n_unstable == 0; };
+  const auto integrator_of = [](const SettingSummary& s) -> std::optional<std::size_t> {
+    for (const auto& [p, v] : s.setting) {
+      if (p != "/run/integrator") continue;
+      const json j = json::parse(v, nullptr, false);
+      if (!j.is_string()) return std::nullopt;
+      if (const auto kind = solver::integrator_from_name(j.get<std::string>())) return static_cast<std::size_t>(*kind);
+    }
+    return std::nullopt;
+  };
+  const auto point_text = [](const std::vector<AxisValue>& p) {
+    return p.empty() ? std::string() : " at " + setting_text(p);
+  };
+  for (const std::vector<std::size_t>& group : points) {
+    int ref = -1;
+    const std::string at = point_text(study.settings[group.front()].operating_point);
+    if (!wanted.empty()) {
+      for (std::size_t i : group) {
+        if (!matches(study.settings[i].setting, wanted)) continue;
+        if (ref >= 0) {
+          throw std::invalid_argument("reference " + setting_text(wanted) + " matches several settings" + at +
+                                      "; give a value for every numerical-setting axis");
+        }
+        ref = static_cast<int>(i);
+      }
+      if (ref < 0) throw std::invalid_argument("reference " + setting_text(wanted) + " matches no setting of the sweep" + at);
+      if (study.settings[static_cast<std::size_t>(ref)].n_done == 0) {
+        throw std::invalid_argument("reference " + setting_text(wanted) + " has no done run" + at);
+      }
+    } else {
+      // 1. The most accurate scheme among the eligible settings (highest orders; a tie of two
+      //    different schemes cannot be decided).
+      std::optional<std::pair<int, int>> best_order;
+      std::vector<std::size_t> best_schemes;
+      for (std::size_t i : group) {
+        if (!eligible(study.settings[i])) continue;
+        const std::optional<std::size_t> k = integrator_of(study.settings[i]);
+        if (!k) continue;
+        const std::pair<int, int> o = solver::kIntegratorOrders[*k];
+        if (!best_order || o > *best_order) {
+          best_order = o;
+          best_schemes = {*k};
+        } else if (o == *best_order && std::find(best_schemes.begin(), best_schemes.end(), *k) == best_schemes.end()) {
+          best_schemes.push_back(*k);
+        }
+      }
+      if (best_schemes.size() > 1) {
+        std::string names;
+        for (std::size_t k : best_schemes) names += (names.empty() ? "" : " and ") + std::string(solver::kIntegratorNames[k]);
+        throw std::invalid_argument("cannot tell the most accurate scheme" + at + ": " + names +
+                                    " have the same order (contact " + std::to_string(best_order->first) +
+                                    ", smooth " + std::to_string(best_order->second) +
+                                    "); give the reference, e.g. --reference /run/integrator=" +
+                                    std::string(solver::kIntegratorNames[best_schemes.front()]));
+      }
+      // 2.-3. Of that scheme: the finest time step, then the most sphere-steps (only when every
+      // eligible setting has them), then the most particle-steps, then sweep order.
+      bool by_spheres = true;
+      for (std::size_t i : group)
+        if (eligible(study.settings[i]) && !std::isfinite(study.settings[i].median_sphere_steps)) by_spheres = false;
+      const auto finer = [&](const SettingSummary& a, const SettingSummary& b) {
+        const bool fa = std::isfinite(a.dt_s), fb = std::isfinite(b.dt_s);
+        if (fa != fb) return fa;
+        if (fa && std::fabs(a.dt_s - b.dt_s) > 1e-9 * std::max(a.dt_s, b.dt_s)) return a.dt_s < b.dt_s;
+        const auto key = [](double v) { return std::isfinite(v) ? v : -1.0; };
+        if (by_spheres && key(a.median_sphere_steps) != key(b.median_sphere_steps))
+          return key(a.median_sphere_steps) > key(b.median_sphere_steps);
+        return key(a.median_particle_steps) > key(b.median_particle_steps);
+      };
+      for (std::size_t i : group) {
+        const SettingSummary& s = study.settings[i];
+        if (!eligible(s)) continue;
+        if (!best_schemes.empty() && integrator_of(s) != best_schemes.front()) continue;
+        if (ref < 0 || finer(s, study.settings[static_cast<std::size_t>(ref)])) ref = static_cast<int>(i);
+      }
+    }
+    study.references.push_back(ref);
+    for (std::size_t i : group) study.settings[i].reference = ref;
+  }
+  study.reference_index = study.references.empty() ? -1 : study.references.front();
+  study.reference_rule = !wanted.empty() ? "given (--reference)"
+                                         : "most accurate scheme (integrator order), then finest time step";
 
   std::vector<ClassSeries> means(study.settings.size());
   for (std::size_t i = 0; i < study.settings.size(); ++i) means[i] = seed_mean(done[i]);
 
-  if (ref >= 0) {
+  for (const int ref : study.references) {
+    if (ref < 0) continue;
     const std::size_t r = static_cast<std::size_t>(ref);
-    study.options.reference = study.settings[r].setting;
     std::size_t with_curves = 0;
     double noise = 0.0;
     for (const StudyRunData* run : done[r]) {
@@ -284,18 +394,23 @@ Study analyse_study(std::string sweep_name, std::int64_t sweep_id, std::vector<s
       const double d = max_abs_difference(one, means[r]);
       if (std::isfinite(d)) noise = std::max(noise, d);
     }
-    if (with_curves >= 2) study.reference_noise = noise;
-    for (std::size_t i = 0; i < study.settings.size(); ++i) {
-      if (study.settings[i].n_done == 0) continue;
-      study.settings[i].max_abs_delta_r = max_abs_difference(means[i], means[r]);
-      study.settings[i].t50_rel_err = passage_time_error(means[i], means[r], 0.5);
-      study.settings[i].t90_rel_err = passage_time_error(means[i], means[r], 0.9);
-    }
+    if (with_curves >= 2) study.reference_noise = std::isnan(study.reference_noise) ? noise : std::max(study.reference_noise, noise);
+  }
+  if (study.reference_index >= 0) {
+    study.options.reference = study.settings[static_cast<std::size_t>(study.reference_index)].setting;
+  }
+  for (std::size_t i = 0; i < study.settings.size(); ++i) {
+    SettingSummary& s = study.settings[i];
+    if (s.n_done == 0 || s.reference < 0) continue;
+    const std::size_t r = static_cast<std::size_t>(s.reference);
+    s.max_abs_delta_r = max_abs_difference(means[i], means[r]);
+    s.t50_rel_err = passage_time_error(means[i], means[r], 0.5);
+    s.t90_rel_err = passage_time_error(means[i], means[r], 0.9);
   }
 
   for (std::size_t i = 0; i < study.settings.size(); ++i) {
     SettingSummary& s = study.settings[i];
-    if (static_cast<int>(i) == ref) {
+    if (static_cast<int>(i) == s.reference) {
       s.verdict = Verdict::reference;
     } else if (s.n_unstable > 0) {
       s.verdict = Verdict::unstable;
@@ -317,7 +432,8 @@ Study analyse_study(std::string sweep_name, std::int64_t sweep_id, std::vector<s
   for (SettingSummary& p : study.settings) {
     if (!candidate(p)) continue;
     p.pareto = std::none_of(study.settings.begin(), study.settings.end(), [&](const SettingSummary& q) {
-      return &q != &p && candidate(q) && q.median_cpu_s <= p.median_cpu_s && q.max_abs_delta_r <= p.max_abs_delta_r &&
+      return &q != &p && candidate(q) && q.operating_point == p.operating_point &&
+             q.median_cpu_s <= p.median_cpu_s && q.max_abs_delta_r <= p.max_abs_delta_r &&
              (q.median_cpu_s < p.median_cpu_s || q.max_abs_delta_r < p.max_abs_delta_r);
     });
   }

@@ -27,16 +27,28 @@
 // particle_steps_per_s (particle_steps / vibration CPU s), dt_s (s), sphere_steps (Σ over vibration
 // steps of the spheres simulated, clump members counted; NaN for runs stored without it).
 //
-// Reference choice: options.reference if given: the one setting whose values equal the given ones
-// (an axis may be named by its pointer or, if unique, its last token; values compared as numbers
-// where both parse as numbers, a bare word matches a JSON string, else JSON text equality;
-// std::invalid_argument naming the reference if it names no axis, matches no or several settings,
-// or its setting has no done run). Otherwise the setting with the largest median_sphere_steps (the
-// finest time step / clump resolution does the most sphere-steps for the same simulated time) among
-// the settings with a done run and no unstable run, or, when one of those has no sphere-steps (runs
-// stored before they were recorded), the largest median_particle_steps (blind to clump resolution:
-// give the reference then); ties go to the earlier setting in sweep order.
+// Axes. Every axis is either a numerical setting (is_numerical_setting: /run/..., the stiffness or
+// collision time of a contact kind, a clump's sphere count) or a physical parameter (frequency,
+// amplitude, aperture, ...). A study needs at least one numerical-setting axis (std::invalid_argument
+// naming the axes otherwise: comparing operating points against one of them is not a study; use
+// rank or predict). Physical axes define operating points: each operating point (one value per
+// physical axis) is a study of its own, with its own reference, and a setting is compared only with
+// the reference of its operating point (SettingSummary::reference).
 //
+// Reference choice, per operating point: options.reference if given: the one setting of the point
+// whose values equal the given ones (an axis may be named by its pointer or, if unique, its last
+// token; values compared as numbers where both parse as numbers, a bare word matches a JSON string,
+// else JSON text equality; std::invalid_argument naming the reference if it names no axis or a
+// physical one, matches no or several settings, or its setting has no done run). Otherwise, among
+// the settings with a done run and no unstable run (eligible), by accuracy, never by cost:
+//   1. the most accurate scheme: the highest (contact_order, smooth_order) of its /run/integrator
+//      (solver/integrate/integrator.h); if two different schemes share the highest orders the study
+//      cannot tell and throws std::invalid_argument asking for --reference;
+//   2. of that scheme, the finest time step: the smallest median dt_s (relative slack 1e-9);
+//   3. then the largest median_sphere_steps (finest clump resolution; skipped when an eligible
+//      setting of the point has none: runs stored before they were recorded), then the largest
+//      median_particle_steps (runs stored without sphere-steps), then the earliest in sweep order.
+// Runs stored without dt_s (NaN) rank after every finite dt_s.
 // Verdict of a setting, the first rule that applies:
 //   reference  it is the reference setting;
 //   unstable   at least one of its runs failed with class "unstable" (a setting whose outcome depends
@@ -47,8 +59,9 @@
 //   wrong      max_abs_delta_r > options.tolerance_max_abs_delta_r;
 //   ok         otherwise.
 // Pareto front: among the settings with verdict reference, ok or wrong and finite median_cpu_s and
-// max_abs_delta_r (the reference has 0), those not dominated by another (another with cpu ≤ and
-// |ΔR| ≤ and at least one strictly less). The cheapest setting with verdict ok is on it.
+// max_abs_delta_r (the reference has 0), those not dominated by another of the same operating point
+// (another with cpu ≤ and |ΔR| ≤ and at least one strictly less). The cheapest setting with verdict
+// ok is on it.
 #pragma once
 
 #include <cstdint>
@@ -85,7 +98,7 @@ struct StudyRunData {
 
 struct StudyOptions {
   double tolerance_max_abs_delta_r = 0.02;  // verdict threshold on max |ΔR(t)| [-]
-  std::vector<AxisValue> reference;         // empty: the setting with the most sphere-steps (see above)
+  std::vector<AxisValue> reference;         // empty: the most accurate setting (see above)
 };
 
 enum class Verdict { reference, ok, wrong, unstable, failed, no_data };
@@ -101,17 +114,28 @@ struct SettingSummary {
   Verdict verdict = Verdict::no_data;
   bool pareto = false;  // on the (median_cpu_s, max_abs_delta_r) Pareto front
   std::string failure_message;  // first failure message of an unstable/failed setting, else ""
+  int reference = -1;           // index into Study::settings of its operating point's reference
+  std::vector<AxisValue> operating_point;  // its values of the physical axes (empty without any)
 };
 
 struct Study {
   std::string sweep_name;
   std::int64_t sweep_id = 0;
   std::vector<std::string> axes;  // swept axis pointers in sweep order
-  StudyOptions options;           // options.reference filled with the chosen reference setting
-  double reference_noise = kStudyNaN;
-  int reference_index = -1;              // index into settings of the reference, -1 if none
+  std::vector<std::string> physical_axes;  // the axes that are not numerical settings (operating points)
+  StudyOptions options;           // options.reference filled with the first operating point's reference
+  double reference_noise = kStudyNaN;      // the largest over the operating points' references
+  int reference_index = -1;              // index into settings of the first point's reference, -1 if none
+  std::vector<int> references;           // every operating point's reference (sweep order), -1 for none
+  std::string reference_rule;            // how the references were chosen (for people)
   std::vector<SettingSummary> settings;  // sweep (expansion) order = first appearance in runs
 };
+
+// True for axes that are numerical settings of the same physics: /run/... (time step, integrator,
+// neighbour skin, ...), /material/<kind>/collision_time_s and normal_stiffness_n_per_m (softened
+// stiffness), /particles/classes/<k>/shape/{sphere_count, spheres_across, spheres_x|y|z} (clump
+// resolution). Everything else is a physical parameter.
+bool is_numerical_setting(const std::string& axis_pointer);
 
 // Pure. `runs` in job order; settings are grouped by equal AxisValue lists. With no setting that
 // qualifies as a reference every setting gets its failure verdict or no_data and reference_index = -1.

@@ -15,6 +15,7 @@
 #include "jobs/io/json_reader.h"
 #include "jobs/io/json_text.h"
 #include "jobs/documents/scene_json.h"
+#include "solver/sanity.h"
 
 namespace sievebench::jobs {
 namespace {
@@ -597,10 +598,12 @@ std::vector<JobSpec> expand(const SweepSpec& sweep) {
       for (const Problem& problem : e.problems()) problems.push_back({problem.pointer, problem.message, context});
       continue;
     }
+    std::vector<std::string> warnings;
+    for (const solver::Problem& w : solver::sanity_warnings(scene)) warnings.push_back(w.path + ": " + w.message);
     for (std::uint64_t seed : sweep.seeds) {
       scene.run.seed = seed;
       const json canonical = scene_to_json(scene);
-      JobSpec job{canonical_dump(canonical), axes, seed, case_key(canonical, seed)};
+      JobSpec job{canonical_dump(canonical), axes, seed, case_key(canonical, seed), warnings};
       const std::string here = context + " seed " + std::to_string(seed);
       auto [it, inserted] = context_of_key.emplace(job.case_key, here);
       if (!inserted) {

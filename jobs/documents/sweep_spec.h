@@ -74,6 +74,7 @@ struct JobSpec {
   nlohmann::json axes;      // {"<axis path>": value, ...} of this job (object; {} without axes)
   std::uint64_t seed = 0;
   std::string case_key;     // case_key(canonical scene, seed)
+  std::vector<std::string> warnings;  // solver::sanity_warnings of the scene, "<pointer>: <message>"
 };
 
 // Reads and checks a sweep document; `base_dir` resolves base_file and CSV packings. Throws

@@ -274,6 +274,16 @@ SubmitReport submit_sweep(const nlohmann::json& document, const std::filesystem:
   rep.spec_sha = plan.update && !plan.update->replace_spec ? row->spec_sha : record.spec_sha;
   rep.n_jobs = static_cast<std::int64_t>(plan.jobs.size());
   rep.n_points = point_count(plan.spec);
+  {
+    std::set<std::string> seen;
+    for (const JobSpec& j : plan.jobs) {
+      rep.cases.push_back({j.axes, j.seed, j.case_key, present.count(j.case_key) > 0});
+      for (const std::string& w : j.warnings) {
+        std::string line = j.axes.dump() + ": " + w;
+        if (seen.insert(line).second) rep.warnings.push_back(std::move(line));
+      }
+    }
+  }
   if (options.dry_run) {
     rep.sweep_created = !row.has_value();
     if (row) rep.sweep_id = row->id;

@@ -42,6 +42,14 @@ struct SubmitOptions {
   bool append = false;                 // grow an existing sweep of that name (see above)
 };
 
+// One job of the submitted (grown) sweep, in expansion order.
+struct SubmitCase {
+  nlohmann::json axes;  // {"<axis path>": value, ...}
+  std::uint64_t seed = 0;
+  std::string case_key;
+  bool present = false;  // already in the sweep (not inserted)
+};
+
 struct SubmitReport {
   std::string sweep_name;
   std::optional<db::SweepId> sweep_id;  // absent on a dry run against a database without that sweep
@@ -55,6 +63,10 @@ struct SubmitReport {
   std::string spec_sha;                 // SHA-256 of the stored resolved spec
   // --append: "<pointer>: stored <v>, given <w>" for each difference that was not applied.
   std::vector<std::string> ignored;
+  std::vector<SubmitCase> cases;       // every job of the sweep (dry run: of what a submit would hold)
+  // Sanity warnings of the points' scenes (solver::sanity_warnings), one per point and warning:
+  // "<axes JSON>: <pointer>: <message>".
+  std::vector<std::string> warnings;
 };
 
 // `base_dir` resolves base_file and CSV packing paths of the sweep.

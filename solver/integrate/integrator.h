@@ -38,38 +38,48 @@ namespace sievebench::solver {
 using Integrator =
     std::variant<VelocityVerlet, ForwardEuler, SymplecticEuler, VerletCorrected, VerletExtrapolated, Gear5>;
 
-// Name (JSON `/run/integrator`) and kind of each scheme.
+// Name (JSON `/run/integrator`), kind and accuracy order of each scheme. Orders are global orders
+// of the velocity error: contact_order with a damped (velocity-dependent) linear contact, as DEM
+// contacts are, smooth_order for smooth position-only forces (each scheme's header derives both;
+// BENCHMARKS.md "integrators" measures the pair restitution at dt = t_c/20). A study's default
+// reference is the scheme with the highest (contact_order, smooth_order), compared in that order.
 template <class S>
 struct IntegratorTraits;
 template <>
 struct IntegratorTraits<VelocityVerlet> {
   static constexpr IntegratorKind kind = IntegratorKind::velocity_verlet;
   static constexpr std::string_view name = "velocity_verlet";
+  static constexpr int contact_order = 1, smooth_order = 2;
 };
 template <>
 struct IntegratorTraits<ForwardEuler> {
   static constexpr IntegratorKind kind = IntegratorKind::forward_euler;
   static constexpr std::string_view name = "forward_euler";
+  static constexpr int contact_order = 1, smooth_order = 1;
 };
 template <>
 struct IntegratorTraits<SymplecticEuler> {
   static constexpr IntegratorKind kind = IntegratorKind::symplectic_euler;
   static constexpr std::string_view name = "symplectic_euler";
+  static constexpr int contact_order = 1, smooth_order = 1;
 };
 template <>
 struct IntegratorTraits<VerletCorrected> {
   static constexpr IntegratorKind kind = IntegratorKind::verlet_corrected;
   static constexpr std::string_view name = "verlet_corrected";
+  static constexpr int contact_order = 2, smooth_order = 2;
 };
 template <>
 struct IntegratorTraits<VerletExtrapolated> {
   static constexpr IntegratorKind kind = IntegratorKind::verlet_extrapolated;
   static constexpr std::string_view name = "verlet_extrapolated";
+  static constexpr int contact_order = 2, smooth_order = 2;
 };
 template <>
 struct IntegratorTraits<Gear5> {
   static constexpr IntegratorKind kind = IntegratorKind::gear5;
   static constexpr std::string_view name = "gear5";
+  static constexpr int contact_order = 1, smooth_order = 5;
 };
 
 inline constexpr std::size_t kIntegratorCount = std::variant_size_v<Integrator>;
@@ -97,6 +107,18 @@ static_assert(integrator_detail::kinds_in_order(std::make_index_sequence<kIntegr
 // Names in IntegratorKind order.
 inline constexpr std::array<std::string_view, kIntegratorCount> kIntegratorNames =
     integrator_detail::names(std::make_index_sequence<kIntegratorCount>{});
+
+namespace integrator_detail {
+template <std::size_t... I>
+constexpr std::array<std::pair<int, int>, kIntegratorCount> orders(std::index_sequence<I...>) {
+  return {std::pair<int, int>{IntegratorTraits<std::variant_alternative_t<I, Integrator>>::contact_order,
+                              IntegratorTraits<std::variant_alternative_t<I, Integrator>>::smooth_order}...};
+}
+}  // namespace integrator_detail
+
+// (contact_order, smooth_order) in IntegratorKind order (see IntegratorTraits).
+inline constexpr std::array<std::pair<int, int>, kIntegratorCount> kIntegratorOrders =
+    integrator_detail::orders(std::make_index_sequence<kIntegratorCount>{});
 
 inline bool is_valid(IntegratorKind kind) { return static_cast<std::size_t>(kind) < kIntegratorCount; }
 

@@ -11,3 +11,13 @@ foreach(stem service_test submit_input_test chart_test study_test fuzz_input_tes
              predict_test file_safety_test)
   integration_test(${stem})
 endforeach()
+
+# Every command block of README.md runs as written (tests/integration/readme_examples_test.sh says
+# how blocks are extracted and marked); the runner's own self-test first.
+add_test(NAME integration_readme_examples_selftest
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples_test.sh --self-test $<TARGET_FILE:sievebench>)
+add_test(NAME integration_readme_examples_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples_test.sh $<TARGET_FILE:sievebench>
+                 ${PROJECT_SOURCE_DIR}/README.md)
+set_tests_properties(integration_readme_examples_selftest PROPERTIES LABELS integration TIMEOUT 60)
+set_tests_properties(integration_readme_examples_test PROPERTIES LABELS integration TIMEOUT 1800)

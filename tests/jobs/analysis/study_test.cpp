@@ -358,5 +358,127 @@ TEST(JobsStudy, LoadStudyReadsSettingsStatesAndCurvesFromTheDatabase) {
   }
 }
 
+// The defect: on integrator x dt/t_c the setting with the most particle-steps (forward_euler at the
+// smallest dt/t_c, whose runs lasted longest) was taken as the reference and every velocity-Verlet
+// setting was `wrong`. The reference is now the most accurate scheme (velocity_verlet, orders (1, 2)
+// against forward_euler's (1, 1)) at its finest time step, whatever the cost.
+TEST(JobsStudy, AutoReferenceIsTheMostAccurateSchemeAtItsFinestStepNotTheCostliest) {
+  const std::string integrator = "/run/integrator";
+  const auto run = [&](const std::string& scheme, const std::string& fraction, double dt_s, double steps,
+                       double offset) {
+    StudyRunData r = done_run(fraction, 1, steps / 1e5, steps, {sampled(0, 0.1, 1.0, expo(1.0, offset))});
+    r.setting = {{integrator, "\"" + scheme + "\""}, {kAxis, fraction}};
+    r.dt_s = dt_s;
+    r.sphere_steps = steps;
+    return r;
+  };
+  const std::vector<StudyRunData> runs{
+      run("forward_euler", "0.025", 2.5e-6, 4e6, 0.05),  // most particle-steps, least accurate
+      run("forward_euler", "0.05", 5e-6, 2e6, 0.1),
+      run("velocity_verlet", "0.025", 2.5e-6, 3e6, 0.0),
+      run("velocity_verlet", "0.05", 5e-6, 1.5e6, 0.01),
+  };
+  const Study s = analyse_study("s", 1, {integrator, kAxis}, runs, {});
+  EXPECT_EQ(s.reference_index, 2);
+  EXPECT_TRUE(s.physical_axes.empty());
+  EXPECT_EQ(s.settings[2].verdict, Verdict::reference);
+  EXPECT_EQ(s.settings[3].verdict, Verdict::ok);  // |dR| = 0.01 <= 0.02
+  EXPECT_EQ(s.settings[0].verdict, Verdict::wrong);
+  EXPECT_NEAR(s.settings[0].max_abs_delta_r, 0.05, 1e-12);
+}
+
+// Finest time step wins over work done: a finer dt with fewer sphere-steps (fewer particles left)
+// is still the reference.
+TEST(JobsStudy, AutoReferenceIsTheFinestTimeStepEvenWithLessWork) {
+  const auto c = [] { return std::vector<StudyCurve>{sampled(0, 0.1, 1.0, expo(1.0))}; };
+  StudyRunData coarse = done_run("0.05", 1, 5.0, 5e6, c()), fine = done_run("0.02", 1, 4.0, 4e6, c());
+  coarse.dt_s = 5e-6;
+  fine.dt_s = 2e-6;
+  const Study s = analyse({coarse, fine});
+  EXPECT_EQ(s.reference_index, 1);
+}
+
+// Two different schemes of the same orders (verlet_corrected, verlet_extrapolated: (2, 2)): the study
+// cannot tell which is more accurate and asks for --reference; with it, it runs.
+TEST(JobsStudy, AutoReferenceRefusesWhenTheSchemesCannotBeRanked) {
+  const std::string integrator = "/run/integrator";
+  const auto run = [&](const std::string& scheme, std::uint64_t seed) {
+    StudyRunData r = done_run("0.02", seed, 1.0, 1e5, {sampled(0, 0.1, 1.0, expo(1.0))});
+    r.setting = {{integrator, "\"" + scheme + "\""}};
+    return r;
+  };
+  const std::vector<StudyRunData> runs{run("verlet_corrected", 1), run("verlet_extrapolated", 2), run("velocity_verlet", 3)};
+  try {
+    analyse_study("s", 1, {integrator}, runs, {});
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("verlet_corrected and verlet_extrapolated"), std::string::npos) << m;
+    EXPECT_NE(m.find("--reference"), std::string::npos) << m;
+  }
+  StudyOptions o;
+  o.reference = {{"integrator", "verlet_extrapolated"}};
+  EXPECT_EQ(analyse_study("s", 1, {integrator}, runs, o).reference_index, 1);
+}
+
+// A sweep over physical parameters only is not a study: an error that says so.
+TEST(JobsStudy, PhysicalSweepIsRefused) {
+  const std::string f = "/motion/frequency_hz";
+  StudyRunData a = done_run("20", 1, 1.0, 1e5, {sampled(0, 0.1, 1.0, expo(1.0))});
+  StudyRunData b = done_run("30", 2, 1.0, 1e5, {sampled(0, 0.1, 1.0, expo(2.0))});
+  a.setting = {{f, "20"}};
+  b.setting = {{f, "30"}};
+  try {
+    analyse_study("phys", 1, {f}, {a, b}, {});
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("not a study"), std::string::npos) << m;
+    EXPECT_NE(m.find("physical parameters"), std::string::npos) << m;
+    EXPECT_NE(m.find("/motion/frequency_hz"), std::string::npos) << m;
+  }
+  StudyOptions o;
+  o.reference = {{f, "20"}};
+  StudyRunData c = a;
+  c.setting.emplace_back(kAxis, "0.02");
+  EXPECT_THROW(analyse_study("mixed", 1, {f, kAxis}, {c}, o), std::invalid_argument);  // physical axis as reference
+  EXPECT_TRUE(is_numerical_setting("/run/neighbor_skin_m"));
+  EXPECT_TRUE(is_numerical_setting("/material/particle_wall/collision_time_s"));
+  EXPECT_TRUE(is_numerical_setting("/particles/classes/1/shape/sphere_count"));
+  EXPECT_FALSE(is_numerical_setting("/particles/classes/1/diameter_m"));
+  EXPECT_FALSE(is_numerical_setting("/material/particle_wall/restitution"));
+  EXPECT_FALSE(is_numerical_setting("/deck/surface/aperture_m"));
+}
+
+// Physical x numerical axes: each operating point is compared with its own reference (finest
+// dt/t_c at that frequency); the curves of different frequencies differ by far more than the
+// tolerance but never enter each other's errors.
+TEST(JobsStudy, MixedSweepHasAReferencePerOperatingPoint) {
+  const std::string f = "/motion/frequency_hz";
+  const auto run = [&](const std::string& hz, const std::string& fraction, double dt_s, double k, double offset) {
+    StudyRunData r = done_run(fraction, 1, 1.0, 1e5, {sampled(0, 0.1, 1.0, expo(k, offset))});
+    r.setting = {{kAxis, fraction}, {f, hz}};
+    r.dt_s = dt_s;
+    return r;
+  };
+  const std::vector<StudyRunData> runs{run("20", "0.02", 2e-6, 1.0, 0.0), run("20", "0.1", 1e-5, 1.0, 0.01),
+                                       run("30", "0.02", 2e-6, 3.0, 0.0), run("30", "0.1", 1e-5, 3.0, 0.03)};
+  const Study s = analyse_study("m", 1, {kAxis, f}, runs, {});
+  EXPECT_EQ(s.physical_axes, std::vector<std::string>{f});
+  EXPECT_EQ(s.references, (std::vector<int>{0, 2}));
+  EXPECT_EQ(s.settings[0].verdict, Verdict::reference);
+  EXPECT_EQ(s.settings[2].verdict, Verdict::reference);
+  EXPECT_EQ(s.settings[1].reference, 0);
+  EXPECT_EQ(s.settings[3].reference, 2);
+  EXPECT_NEAR(s.settings[1].max_abs_delta_r, 0.01, 1e-12);
+  EXPECT_NEAR(s.settings[3].max_abs_delta_r, 0.03, 1e-12);
+  EXPECT_EQ(s.settings[1].verdict, Verdict::ok);
+  EXPECT_EQ(s.settings[3].verdict, Verdict::wrong);
+  StudyOptions o;
+  o.reference = {{kAxis, "0.1"}};  // applied at every operating point
+  const Study g = analyse_study("m", 1, {kAxis, f}, runs, o);
+  EXPECT_EQ(g.references, (std::vector<int>{1, 3}));
+}
+
 }  // namespace
 }  // namespace sievebench::jobs
