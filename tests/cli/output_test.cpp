@@ -4,6 +4,8 @@
 // progress. Each test reproduces the defect's situation and checks the fixed output.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -101,9 +103,10 @@ TEST_F(CliOutput, TablesFit120ColumnsUnlessWide) {
   }
   EXPECT_GE(blocks, 2u) << fit.out;
   EXPECT_EQ(job4, blocks) << fit.out;
-  for (const std::string& column : {"job", "sweep", "state", "seed", "fraction_of_contact_time", "frequency_hz",
-                                    "final_remaining_fraction", "n_fits"})
+  for (const char* column : {"job", "sweep", "state", "seed", "fraction_of_contact_time", "frequency_hz",
+                             "final_remaining_fraction", "n_fits"}) {
     EXPECT_TRUE(contains(fit.out, column)) << column;
+  }
 }
 
 // `submit --dry-run` counted the jobs but did not list them.
@@ -158,7 +161,9 @@ TEST_F(CliOutput, RankCsvIsOneTable) {
     };
     for (const std::string& l : lines) {
       EXPECT_FALSE(l.empty()) << table << ": a blank line separates stacked tables";
-      if (l.find('"') == std::string::npos) EXPECT_EQ(fields(l), fields(lines[0])) << table << ": " << l;
+      if (l.find('"') == std::string::npos) {
+        EXPECT_EQ(fields(l), fields(lines[0])) << table << ": " << l;
+      }
     }
   }
   EXPECT_EQ(box_.run({"rank", "--format", "csv", "--table", "nope"}).exit_code, 2);
