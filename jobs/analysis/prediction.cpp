@@ -26,6 +26,7 @@
 #include "fitting/surrogate/quadratic_surface.h"
 #include "jobs/analysis/fit_stage.h"
 #include "jobs/analysis/ranking.h"
+#include "jobs/analysis/stored_fit.h"
 #include "jobs/analysis/study.h"
 
 namespace sievebench::jobs {
