@@ -1,6 +1,6 @@
 // `sievebench chart KIND ... [--out DIR]`: a chart as DIR/<kind>[_<id>].{csv,gp,png,svg}: the plotted
 // data as CSV, the gnuplot script that draws it (editable, re-run with `gnuplot FILE.gp` in DIR), and
-// PNG + SVG rendered by gnuplot (jobs/charts/chart.h, jobs/charts/chart_output.h).
+// PNG + SVG (+ PDF where gnuplot has pdfcairo) rendered by gnuplot, at --size WxH px if given (jobs/charts/chart.h, jobs/charts/chart_output.h).
 //   residual  --job N                 a run's remaining mass fraction per curve with every fitted model
 //   cd        --sweep S [--scope]     critical-difference diagram of the benchmark (jobs/charts/chart_cd.h)
 //   ranking   --sweep S [--by AXIS]   heatmap models x values of a swept parameter (mean AICc rank)
@@ -17,6 +17,8 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "cli/command.h"
@@ -33,11 +35,17 @@
 #include "jobs/analysis/study.h"
 
 namespace sievebench::cli {
+
+// WIDTHxHEIGHT in px (200..10000 x 150..10000); std::runtime_error naming --size otherwise. Also
+// used by `fit-csv --size`.
+std::pair<int, int> parse_chart_size(const std::string& text);
+
 namespace {
 
 struct ChartOptions {
   std::string db = "./sievebench.db";
   std::string out = "charts";
+  std::string size;  // WxH in px, empty = the chart's own
   std::int64_t job = 0;
   std::string sweep, csv, by, x_axis, y_axis;
   std::string model, param, curve_scope = "undersize";
@@ -50,8 +58,13 @@ struct ChartOptions {
 };
 
 void add_out_option(CLI::App& app, std::string& out) {
-  app.add_option("--out", out, "output directory (created if missing) for <kind>[_<id>].csv/.gp/.png/.svg")
+  app.add_option("--out", out, "output directory (created if missing) for <kind>[_<id>].csv/.gp/.png/.svg/.pdf")
       ->default_str("charts");
+}
+
+void add_size_option(CLI::App& app, std::string& size) {
+  app.add_option("--size", size,
+                 "image size WIDTHxHEIGHT in px, e.g. 1600x1000 (PDF: the same at 96 px per inch; default: per chart)");
 }
 
 void add_study_options(CLI::App& app, ChartOptions& o) {
@@ -124,12 +137,14 @@ jobs::Chart pareto(const ChartOptions& o) {
 }
 
 // Prints what was written; the gnuplot-missing message goes to stderr (exit code stays 0).
-int finish(const jobs::Chart& chart, const ChartOptions& o) {
+int finish(jobs::Chart chart, const ChartOptions& o) {
+  if (!o.size.empty()) std::tie(chart.width_px, chart.height_px) = parse_chart_size(o.size);
   const jobs::ChartFiles f = jobs::write_chart(chart, o.out, jobs::find_gnuplot());
   for (const std::string& n : chart.notes) std::cerr << "sievebench chart: note: " << n << "\n";
   std::cout << "wrote " << f.csv.string() << "\n" << "wrote " << f.script.string() << "\n";
   if (f.rendered) {
     std::cout << "wrote " << f.png.string() << "\n" << "wrote " << f.svg.string() << "\n";
+    if (f.has_pdf) std::cout << "wrote " << f.pdf.string() << "\n";
   } else {
     std::cerr << "sievebench chart: " << f.message << "\n";
   }
@@ -137,6 +152,21 @@ int finish(const jobs::Chart& chart, const ChartOptions& o) {
 }
 
 }  // namespace
+
+std::pair<int, int> parse_chart_size(const std::string& text) {
+  const auto x = text.find('x');
+  int w = 0, h = 0;
+  const auto whole = [](const std::string& t, int& v) {
+    if (t.empty() || t.size() > 5 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+    v = std::stoi(t);
+    return true;
+  };
+  if (x == std::string::npos || !whole(text.substr(0, x), w) || !whole(text.substr(x + 1), h) || w < 200 || h < 150 ||
+      w > 10000 || h > 10000) {
+    throw std::runtime_error("--size '" + text + "': expected WIDTHxHEIGHT in px, each 200..10000 (height >= 150), e.g. 1600x1000");
+  }
+  return {w, h};
+}
 
 Action setup_chart(CLI::App& app) {
   auto o = std::make_shared<ChartOptions>();
@@ -152,6 +182,7 @@ Action setup_chart(CLI::App& app) {
   add_db_option(*residual, o->db);
   residual->add_option("--job", o->job, "job id (see `sievebench query`)")->required();
   add_out_option(*residual, o->out);
+  add_size_option(*residual, o->size);
 
   CLI::App* rank = app.add_subcommand("ranking", "heatmap: models x values of one swept parameter, cell = mean rank");
   add_db_option(*rank, o->db);
@@ -165,6 +196,7 @@ Action setup_chart(CLI::App& app) {
       ->transform(CLI::CheckedTransformer(scopes, CLI::ignore_case))
       ->default_str("all");
   add_out_option(*rank, o->out);
+  add_size_option(*rank, o->size);
 
   CLI::App* cdd = app.add_subcommand(
       "cd", "critical-difference diagram: models on the mean-rank axis of `sievebench rank`, groups not distinguishable joined");
@@ -174,6 +206,7 @@ Action setup_chart(CLI::App& app) {
       ->transform(CLI::CheckedTransformer(scopes, CLI::ignore_case))
       ->default_str("all");
   add_out_option(*cdd, o->out);
+  add_size_option(*cdd, o->size);
 
   CLI::App* par = app.add_subcommand(
       "pareto", "accuracy (max |dR| vs the reference) versus cost (median CPU s) per setting, Pareto front marked");
@@ -187,6 +220,7 @@ Action setup_chart(CLI::App& app) {
   par->add_flag("--log-error", o->log_error, "log scale on the error axis (errors <= 0 are listed, not plotted)");
   add_study_options(*par, *o);
   add_out_option(*par, o->out);
+  add_size_option(*par, o->size);
 
   CLI::App* stab = app.add_subcommand("stability", "verdict map (ok / wrong / unstable / failed / no data) over two swept axes");
   add_db_option(*stab, o->db);
@@ -195,6 +229,7 @@ Action setup_chart(CLI::App& app) {
   stab->add_option("--y", o->y_axis, "y axis: pointer or last token (default: the next axis; none for a 1-axis sweep)");
   add_study_options(*stab, *o);
   add_out_option(*stab, o->out);
+  add_size_option(*stab, o->size);
 
   CLI::App* resp = app.add_subcommand(
       "response", "a model parameter against swept axes: design points with seed error bars, surrogate mean ± 2σ");
@@ -206,6 +241,7 @@ Action setup_chart(CLI::App& app) {
   resp->add_option("--model", o->model, "process model (default: the best-ranked model of the best group of `rank`)");
   resp->add_option("--scope", o->curve_scope, "curve: a passing class name or undersize")->default_str("undersize");
   add_out_option(*resp, o->out);
+  add_size_option(*resp, o->size);
 
   CLI::App* pred = app.add_subcommand("predict", "predicted residual curves with their 95 % band, DEM runs where simulated");
   add_db_option(*pred, o->db);
@@ -213,6 +249,7 @@ Action setup_chart(CLI::App& app) {
   pred->add_option("--at", o->at, "AXIS=VALUE, once per swept axis")->required();
   pred->add_option("--model", o->model, "process model (default: the best-ranked model of the best group of `rank`)");
   add_out_option(*pred, o->out);
+  add_size_option(*pred, o->size);
 
   return [o, residual, rank, cdd, par, stab, resp, pred]() {
     if (cdd->parsed()) return finish(cd(*o), *o);

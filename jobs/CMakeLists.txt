@@ -35,9 +35,11 @@ target_link_libraries(sievebench_jobs_documents
 
 add_library(sievebench_jobs_analysis STATIC
   analysis/auto_resolution.cpp
+  analysis/fit_report.cpp
   analysis/fit_stage.cpp
   analysis/prediction.cpp
   analysis/ranking.cpp
+  analysis/stored_fit.cpp
   analysis/study.cpp)
 target_link_libraries(sievebench_jobs_analysis
   PUBLIC sievebench_jobs_documents sievebench::fitting sievebench::db
@@ -51,7 +53,9 @@ add_library(sievebench_jobs_charts STATIC
   charts/chart_response.cpp
   charts/chart_study.cpp
   charts/chart_table.cpp
-  charts/gnuplot.cpp)
+  charts/gnuplot.cpp
+  charts/palette.cpp
+  charts/report.cpp)
 target_link_libraries(sievebench_jobs_charts
   PUBLIC sievebench_jobs_analysis
   PRIVATE sievebench_warnings)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <map>
@@ -13,25 +14,13 @@
 #include <nlohmann/json.hpp>
 
 #include "fitting/model_registry.h"
+#include "jobs/charts/palette.h"
 #include "jobs/io/json_reader.h"
 
 namespace sievebench::jobs {
 namespace {
 
-// Colour-blind-safe qualitative colours (Okabe-Ito, then Tableau), cycled by index.
-constexpr std::string_view kColors[] = {"#0072B2", "#E69F00", "#009E73", "#D55E00", "#CC79A7",
-                                        "#56B4E9", "#8C564B", "#F0C000", "#7F7F7F", "#17BECF"};
-
-std::string color(std::size_t i) { return std::string(kColors[i % std::size(kColors)]); }
-
-// Model colours follow the registry order, so a model has the same colour in every chart.
-std::string model_color(const std::string& model) {
-  const auto& reg = fitting::registry();
-  for (std::size_t i = 0; i < reg.size(); ++i) {
-    if (reg[i].name == model) return color(i);
-  }
-  return color(reg.size() + std::hash<std::string>{}(model));
-}
+std::string color(std::size_t i) { return series_style(i).color; }
 
 std::string num(double v) { return number_text(v); }
 
@@ -138,10 +127,77 @@ std::string file_stem_token(std::string_view text) {
   return out.empty() ? std::string("_") : out;
 }
 
+std::string display_number(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "NaN" : (v > 0 ? "inf" : "-inf");
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
 std::string display_value(std::string_view value_json) {
   const nlohmann::json v = nlohmann::json::parse(value_json, nullptr, false);
   if (!v.is_discarded() && v.is_string()) return v.get<std::string>();
+  if (!v.is_discarded() && v.is_number_float()) return display_number(v.get<double>());
   return std::string(value_json);
+}
+
+std::string setting_text(const std::vector<AxisValue>& setting) {
+  std::string out;
+  for (const auto& [pointer, value] : setting) {
+    if (!out.empty()) out += ", ";
+    const std::string label = axis_label(pointer);
+    std::string words = label.substr(0, label.find('\n'));  // "frequency [Hz]"
+    std::string unit;
+    if (const auto b = words.rfind(" ["); b != std::string::npos && words.back() == ']') {
+      unit = words.substr(b + 2, words.size() - b - 3);
+      words.resize(b);
+    }
+    out += words + " = " + display_value(value) + (unit.empty() ? "" : " " + unit);
+  }
+  return out;
+}
+
+std::size_t text_width(std::string_view text) {
+  std::size_t n = 0;
+  for (const char ch : text) n += (static_cast<unsigned char>(ch) & 0xC0) != 0x80;  // UTF-8 code points
+  return n;
+}
+
+std::string wrap_text(std::string_view text, std::size_t max_chars) {
+  std::string out, line;
+  const auto flush_line = [&] {
+    if (!out.empty()) out += '\n';
+    out += line;
+    line.clear();
+  };
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    std::string_view para = text.substr(start, end - start);
+    std::size_t p = 0;
+    while (p < para.size()) {
+      std::size_t q = para.find(' ', p);
+      if (q == std::string_view::npos) q = para.size();
+      const std::string_view word = para.substr(p, q - p);
+      if (!line.empty() && text_width(line) + 1 + text_width(word) > max_chars) flush_line();
+      if (!line.empty()) line += ' ';
+      line.append(word);
+      p = q + 1;
+    }
+    flush_line();
+    start = end + 1;
+  }
+  return out;
+}
+
+std::string title_commands(const std::string& title, int width_px, std::string_view font) {
+  // Sans 12 pt averages ~9 px per character; the title spans the whole canvas less ~40 px.
+  const std::size_t max_chars = static_cast<std::size_t>(std::max(40, (width_px - 40) / 9));
+  const std::string wrapped = wrap_text(title, max_chars);
+  const long lines = 1 + std::count(wrapped.begin(), wrapped.end(), '\n');
+  // tmargin in character heights of the 10 pt base font: 1.35 per 12 pt title line plus 1.5 spare.
+  return "set title " + gnuplot_string(wrapped) + " font " + gnuplot_string(std::string(font)) + "\n" +
+         "set tmargin " + std::to_string(static_cast<int>(std::ceil(1.35 * static_cast<double>(lines) + 1.5))) + "\n";
 }
 
 std::string setting_label(const std::vector<AxisValue>& setting) {
@@ -173,7 +229,7 @@ std::string axis_label(std::string_view pointer) {
   return out + "\n(" + std::string(pointer) + ")";
 }
 
-std::string gnuplot_script(const Chart& chart, PngTerminal png) {
+std::string gnuplot_script(const Chart& chart, PngTerminal png, bool pdf) {
   std::ostringstream s;
   s << "# sievebench chart " << chart.kind << ": " << comment_text(chart.title) << "\n"
     << "# Data: " << comment_text(chart.stem + ".csv (same directory). Re-run after editing: gnuplot " + chart.stem + ".gp")
@@ -183,11 +239,18 @@ std::string gnuplot_script(const Chart& chart, PngTerminal png) {
   const std::string png_terminal = png == PngTerminal::pngcairo
                                        ? "pngcairo noenhanced size " + size + " font 'Sans,10'"
                                        : "png noenhanced size " + size;
-  s << "do for [ext in 'png svg'] {\n"
+  // PDF: the same layout at 96 px per inch (fonts in pt scale with it as on the PNG).
+  char inches[64];
+  std::snprintf(inches, sizeof inches, "%.3fin,%.3fin", chart.width_px / 96.0, chart.height_px / 96.0);
+  s << "do for [ext in " << (pdf ? "'png svg pdf'" : "'png svg'") << "] {\n"
     << "  if (ext eq 'png') {\n"
     << "    set terminal " << png_terminal << "\n"
     << "  } else {\n"
-    << "    set terminal svg noenhanced size " << size << " font 'Sans,10' background '#ffffff'\n"
+    << "    if (ext eq 'svg') {\n"
+    << "      set terminal svg noenhanced size " << size << " font 'Sans,10' background '#ffffff'\n"
+    << "    } else {\n"
+    << "      set terminal pdfcairo noenhanced size " << inches << " font 'Sans,7.5'\n"
+    << "    }\n"
     << "  }\n"
     << "  set output " << gnuplot_string(chart.stem) << ".'.'.ext\n"
     << "  reset\n"
@@ -203,56 +266,109 @@ std::string gnuplot_script(const Chart& chart, PngTerminal png) {
 
 // ---- residual -------------------------------------------------------------------------------------
 
+namespace {
+
+std::string model_key(const ModelCurve& m) {
+  if (!m.usable) return m.model + " (" + m.status + ")";
+  if (m.note.size()) return m.model + ": " + m.note;
+  if (m.best) return m.model + ": best, ΔAICc 0";
+  if (std::isfinite(m.delta_aicc)) return m.model + ": ΔAICc " + display_number(m.delta_aicc);
+  return m.model;
+}
+
+}  // namespace
+
 Chart residual_chart(const ResidualChartInput& in) {
   Chart c;
   c.kind = "residual";
-  c.stem = "residual_" + std::to_string(in.job_id);
+  c.stem = in.stem.empty() ? "residual_" + std::to_string(in.job_id) : in.stem;
   c.notes = in.notes;
-  const std::string setting = in.setting.empty() ? "no swept parameter" : setting_label(in.setting);
-  c.title = "residual curves: sweep " + in.sweep_name + ", job " + std::to_string(in.job_id) + " (run " +
-            std::to_string(in.run_id) + ", seed " + std::to_string(in.seed) + "): " + setting;
+  if (!in.title.empty()) {
+    c.title = in.title;
+  } else {
+    const std::string setting = in.setting.empty() ? "no swept parameter" : setting_text(in.setting);
+    c.title = "residual curves: sweep " + in.sweep_name + ", job " + std::to_string(in.job_id) + " (run " +
+              std::to_string(in.run_id) + ", seed " + std::to_string(in.seed) + ")\n" + setting;
+  }
   c.data.columns = {"scope", "curve", "series", "model", "fit_status", "t_s", "remaining_fraction"};
+  // Panels without samples would be empty frames: left out, with a note.
+  std::vector<const ResidualPanel*> panels;
   for (const ResidualPanel& p : in.panels) {
-    const std::string scope = std::to_string(p.scope);
-    for (std::size_t i = 0; i < p.t_s.size(); ++i) {
-      c.data.add_row({scope, p.label, "data", "", "", csv_number(p.t_s[i]), csv_number(p.remaining_fraction[i])});
+    if (p.t_s.empty()) {
+      c.notes.push_back("curve " + p.label + " has no samples: no panel");
+      continue;
     }
-    for (const ModelCurve& m : p.models) {
+    panels.push_back(&p);
+  }
+  for (const ResidualPanel* p : panels) {
+    const std::string scope = std::to_string(p->scope);
+    for (std::size_t i = 0; i < p->t_s.size(); ++i) {
+      c.data.add_row({scope, p->label, "data", "", "", csv_number(p->t_s[i]), csv_number(p->remaining_fraction[i])});
+    }
+    for (const ModelCurve& m : p->models) {
       for (std::size_t i = 0; i < m.t_s.size(); ++i) {
         c.data.add_row(
-            {scope, p.label, "model", m.model, m.status, csv_number(m.t_s[i]), csv_number(m.remaining_fraction[i])});
+            {scope, p->label, "model", m.model, m.status, csv_number(m.t_s[i]), csv_number(m.remaining_fraction[i])});
       }
     }
   }
 
-  const std::size_t n = std::max<std::size_t>(in.panels.size(), 1);
-  const std::size_t cols = std::min<std::size_t>(n, 2), rows = (n + cols - 1) / cols;
-  c.width_px = static_cast<int>(720 * cols);
-  c.height_px = static_cast<int>(520 * rows + 60);
+  // An odd number of panels leaves one cell of the 2-column layout free: it holds the shared key
+  // (no empty panel); otherwise every panel has its own key.
+  const std::size_t n = std::max<std::size_t>(panels.size(), 1);
+  const std::size_t cols = std::min<std::size_t>(n + (n % 2 == 1 && n > 1 ? 1 : 0), 2);
+  const bool shared_key = n > 1 && n % 2 == 1;
+  const std::size_t rows = (n + (shared_key ? 1 : 0) + cols - 1) / cols;
+  if (c.width_px == 960) c.width_px = static_cast<int>(720 * cols);
+  if (c.height_px == 640) c.height_px = static_cast<int>(520 * rows + 80);
+  const std::size_t title_chars = static_cast<std::size_t>(std::max(40, (c.width_px - 40) / 9));
   std::ostringstream p;
-  p << "set multiplot layout " << rows << "," << cols << " title " << gnuplot_string(c.title) << " font ',12'\n";
-  if (in.panels.empty()) {
+  p << "set multiplot layout " << rows << "," << cols << " title " << gnuplot_string(wrap_text(c.title, title_chars))
+    << " font ',12'\n";
+  if (panels.empty()) {
     p << "set label 1 'no fitted curve in this run' at graph 0.5,0.5 center\n"
       << "plot [0:1] [0:1] NaN notitle\n";
   }
-  for (const ResidualPanel& panel : in.panels) {
-    const std::string in_scope = "column('scope') == " + std::to_string(panel.scope);
-    p << "set title " << gnuplot_string(panel.label) << "\n"
+  // Markers every ~1/12 of a model curve (model styles differ in colour, dash and marker:
+  // jobs/charts/palette.h), so coinciding curves stay distinguishable.
+  const auto model_line = [](const ModelCurve& m) {
+    const SeriesStyle st = model_style(m.model);
+    const std::size_t every = std::max<std::size_t>(m.t_s.size() / 12, 1);
+    return "with linespoints lw 1.6 " + std::string("lc rgb '") + st.color + "' dt " +
+           std::to_string(m.usable ? st.dash_type : 2) + " pt " + std::to_string(st.point_type) + " ps 0.7 pi " +
+           std::to_string(every);
+  };
+  for (const ResidualPanel* panel : panels) {
+    const std::string in_scope = "column('scope') == " + std::to_string(panel->scope);
+    p << "set title " << gnuplot_string(panel->label) << "\n"
       << "set xlabel 'time since vibration start t [s]'\n"
       << "set ylabel 'remaining mass fraction R [-]'\n"
       << "set xrange [0:*]\n"
       << "set yrange [0:1.05]\n"
       << "set grid\n"
-      << "set key top right font ',9' samplen 2 spacing 0.9 box opaque\n"
+      << (shared_key ? "unset key\n" : "set key top right font ',9' samplen 3 spacing 0.9 box opaque\n")
       << "plot " << data_file(c) << " using 't_s':" << filtered(in_scope + " && " + eq("series", "data"), "remaining_fraction")
-      << " with points pt 7 ps 0.6 lc rgb '#000000' title 'DEM run'";
-    for (const ModelCurve& m : panel.models) {
-      const std::string key = m.usable ? m.model : m.model + " (" + m.status + ")";
+      << " with points pt 7 ps 0.6 lc rgb '" << kDataColor << "' title " << gnuplot_string(in.data_title);
+    for (const ModelCurve& m : panel->models) {
       p << ", \\\n     '' using 't_s':"
         << filtered(in_scope + " && " + eq("series", "model") + " && " + eq("model", m.model), "remaining_fraction")
-        << " with lines lw 1.6 " << (m.usable ? "dt 1" : "dt 2") << " lc rgb " << gnuplot_string(model_color(m.model))
-        << " title " << gnuplot_string(key);
+        << " " << model_line(m) << " title " << gnuplot_string(model_key(m));
     }
+    p << "\n";
+  }
+  if (shared_key) {
+    // The free cell: only the key (every model once, keyed as in the first panel that has it).
+    std::vector<const ModelCurve*> seen;
+    for (const ResidualPanel* panel : panels) {
+      for (const ModelCurve& m : panel->models) {
+        if (std::none_of(seen.begin(), seen.end(), [&](const ModelCurve* x) { return x->model == m.model; })) seen.push_back(&m);
+      }
+    }
+    p << "unset title\nunset xlabel\nunset ylabel\nunset border\nunset tics\nunset grid\n"
+      << "set key center center font ',10' samplen 3 box title 'key (ΔAICc within each curve; first panel shown)'\n"
+      << "set xrange [0:1]\nset yrange [0:1]\n"
+      << "plot NaN with points pt 7 ps 0.6 lc rgb '" << kDataColor << "' title " << gnuplot_string(in.data_title);
+    for (const ModelCurve* m : seen) p << ", \\\n     NaN " << model_line(*m) << " title " << gnuplot_string(model_key(*m));
     p << "\n";
   }
   p << "unset multiplot\n";
@@ -297,6 +413,9 @@ Chart ranking_chart(const std::string& sweep_name, const ParameterRanking& by, i
     std::vector<std::string> sorted;
     for (std::size_t i : idx) sorted.push_back(models[i]);
     models = std::move(sorted);
+    if (!models.empty() && rank_sum[idx.front()].second > 0) {
+      c.title += "; best overall: " + models.front() + " (average mean rank " + fixed(avg(idx.front()), 2) + ")";
+    }
   }
   c.data.columns = {"model",   "value",    "x_index",    "y_index",  "mean_rank", "win_rate", "mean_akaike_weight",
                     "n_runs", "n_ranked", "n_failures", "label"};
@@ -321,16 +440,15 @@ Chart ranking_chart(const std::string& sweep_name, const ParameterRanking& by, i
   c.width_px = std::max(760, static_cast<int>(260 + 110 * values.size()));
   c.height_px = std::max(480, static_cast<int>(200 + 44 * models.size()));
   std::ostringstream p;
-  p << "set title " << gnuplot_string(c.title) << " font ',12'\n"
+  p << title_commands(c.title, c.width_px)
     << "set xlabel " << gnuplot_string(axis_label(by.parameter)) << "\n"
     << "set ylabel 'screening model'\n"
     << "set xrange [-0.5:" << num(static_cast<double>(values.size()) - 0.5) << "]\n"
     << "set yrange [" << num(static_cast<double>(models.size()) - 0.5) << ":-0.5]\n"
     << category_tics("x", values) << category_tics("y", models) << "set tics scale 0\n"
     << "set cbrange [1:" << num(std::max(2.0, std::ceil(max_rank))) << "]\n"  // [1:1] is an empty range: gnuplot refuses it
-    // Colour-blind-safe sequential palette (viridis stops, yellow = best, cut before the darkest
-    // purples so that the black cell labels stay readable); red/green is avoided.
-    << "set palette defined (0 '#fde725', 0.33 '#5ec962', 0.67 '#21918c', 1 '#3b528b')\n"
+    // Colour-blind-safe sequential palette (jobs/charts/palette.h: viridis, yellow = best).
+    << viridis_palette(true) << "\n"
     << "set cblabel 'mean rank by AICc (1 = best)'\n"
     << "set object 1 rectangle from graph 0,0 to graph 1,1 behind fillcolor rgb '#d9d9d9' fillstyle solid 1.0 noborder\n"
     << "unset key\n"
@@ -362,12 +480,78 @@ std::vector<bool> pareto_front(const std::vector<ParetoPoint>& points) {
   return front;
 }
 
+namespace {
+
+// Greedy label placement in graph coordinates (u, v in [0, 1]): each label tries positions around
+// its point and takes the first whose box overlaps no earlier label and no point marker, else the
+// one with the least overlap. Boxes from the label length at ~6 px per character, 13 px high.
+struct LabelBox {
+  double u0, v0, u1, v1;
+};
+
+double overlap(const LabelBox& a, const LabelBox& b) {
+  const double w = std::min(a.u1, b.u1) - std::max(a.u0, b.u0), h = std::min(a.v1, b.v1) - std::max(a.v0, b.v0);
+  return w > 0 && h > 0 ? w * h : 0.0;
+}
+
+struct PlacedLabel {
+  double u = 0, v = 0;  // anchor in graph coordinates
+  bool left = true;     // text starts at the anchor (else ends there)
+};
+
+std::vector<PlacedLabel> place_labels(const std::vector<std::pair<double, double>>& pts, const std::vector<std::size_t>& chars,
+                                      double plot_w_px, double plot_h_px) {
+  const double cw = 6.0 / plot_w_px, lh = 13.0 / plot_h_px, mu = 7.0 / plot_w_px, mv = 7.0 / plot_h_px;
+  std::vector<LabelBox> taken;
+  for (const auto& [u, v] : pts) taken.push_back({u - mu, v - mv, u + mu, v + mv});
+  // (du, dv) offsets of the anchor in px and the side the text extends to.
+  struct Cand {
+    double du, dv;
+    bool left;
+  };
+  // Right of the point first, then left, in rows 16 px apart above and below (13 px text height).
+  std::vector<Cand> kCands;
+  for (int k = 0; k < 4; ++k) {
+    for (const double dv : {6.0 + 32.0 * k, -10.0 - 32.0 * k, 22.0 + 32.0 * k, -26.0 - 32.0 * k}) {
+      kCands.push_back({9, dv, true});
+      kCands.push_back({-9, dv, false});
+    }
+  }
+  std::vector<PlacedLabel> out;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const double w = cw * static_cast<double>(chars[i]);
+    double best_cost = std::numeric_limits<double>::infinity();
+    PlacedLabel best;
+    LabelBox best_box{};
+    for (const Cand& k : kCands) {
+      const double au = pts[i].first + k.du / plot_w_px, av = pts[i].second + k.dv / plot_h_px;
+      const LabelBox box{k.left ? au : au - w, av - lh / 2, k.left ? au + w : au, av + lh / 2};
+      double cost = 0.0;
+      for (const LabelBox& t : taken) cost += overlap(box, t);
+      // Outside the plot area counts as overlap too (the label would be cut).
+      cost += std::max(0.0, box.u1 - 1.0) * lh + std::max(0.0, -box.u0) * lh + std::max(0.0, box.v1 - 1.0) * w +
+              std::max(0.0, -box.v0) * w;
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = {au, av, k.left};
+        best_box = box;
+      }
+      if (cost == 0.0) break;
+    }
+    taken.push_back(best_box);
+    out.push_back(best);
+  }
+  return out;
+}
+
+}  // namespace
+
 Chart pareto_chart(const ParetoChartInput& in) {
   Chart c;
   c.kind = "pareto";
   c.stem = in.stem;
   c.title = in.title;
-  c.data.columns = {"label", "group", "verdict", "cost_cpu_s", in.error_column, "pareto"};
+  c.data.columns = {"label", "group", "verdict", "cost_cpu_s", in.error_column, "pareto", "plot_y", "label_x", "label_y", "label_align"};
   std::vector<std::size_t> order(in.points.size());
   std::iota(order.begin(), order.end(), 0);
   const auto cost_key = [](double v) { return std::isfinite(v) ? v : std::numeric_limits<double>::infinity(); };
@@ -376,62 +560,112 @@ Chart pareto_chart(const ParetoChartInput& in) {
     if (x.pareto != y.pareto) return x.pareto;
     return cost_key(x.cost_cpu_s) < cost_key(y.cost_cpu_s);
   });
+  const auto has_cost = [](const ParetoPoint& q) { return std::isfinite(q.cost_cpu_s) && q.cost_cpu_s > 0.0; };
+  const auto has_error = [&](const ParetoPoint& q) { return std::isfinite(q.error) && (!in.log_error || q.error > 0.0); };
+  // Ranges from the data (gnuplot's log autoscale extends to whole decades: 30 s for data <= 1.2 s).
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = 0.0;
+  double y_lo = 0.0, y_hi = in.tolerance ? *in.tolerance : 0.0;
+  double lo_pos = in.tolerance && *in.tolerance > 0.0 ? *in.tolerance : std::numeric_limits<double>::infinity();
+  double hi_pos = in.tolerance && *in.tolerance > 0.0 ? *in.tolerance : 0.0;
+  bool any_marked = false;  // a point with a cost but no error: drawn in the band at the top
+  for (const ParetoPoint& q : in.points) {
+    if (has_cost(q)) {
+      x_lo = std::min(x_lo, q.cost_cpu_s);
+      x_hi = std::max(x_hi, q.cost_cpu_s);
+      any_marked = any_marked || !has_error(q);
+    }
+    if (std::isfinite(q.error)) {
+      y_lo = std::min(y_lo, q.error);
+      y_hi = std::max(y_hi, q.error);
+    }
+    if (std::isfinite(q.error) && q.error > 0.0) {
+      lo_pos = std::min(lo_pos, q.error);
+      hi_pos = std::max(hi_pos, q.error);
+    }
+  }
+  if (!(x_hi > 0.0)) x_lo = 0.1, x_hi = 1.0;
+  // A factor 1.5 below and 2 above (room for the labels right of the last point).
+  x_lo /= 1.5, x_hi *= 2.0;
+  if (!(y_hi > y_lo)) y_hi = y_lo + 1.0;
+  if (!(hi_pos > 0.0)) lo_pos = 0.1, hi_pos = 1.0;
+  const double pad = 0.08 * (y_hi - y_lo);
+  // Linear: [0 or below the lowest error, top]; the band for points without an error above the data.
+  double yr_lo = y_lo < 0.0 ? y_lo - pad : 0.0, yr_top = y_hi + pad, band_y = kChartNaN;
+  if (in.log_error) yr_lo = 0.5 * lo_pos, yr_top = 2.0 * hi_pos;
+  if (any_marked) {
+    band_y = in.log_error ? yr_top * 1.6 : yr_top + 1.5 * pad;
+    yr_top = in.log_error ? band_y * 1.8 : band_y + 1.5 * pad;
+  }
+  c.width_px = 1000;
+  c.height_px = 680;
+  const auto gu = [&](double x) { return std::log(x / x_lo) / std::log(x_hi / x_lo); };
+  const auto gv = [&](double y) {
+    return in.log_error ? std::log(y / yr_lo) / std::log(yr_top / yr_lo) : (y - yr_lo) / (yr_top - yr_lo);
+  };
+  const auto from_u = [&](double u) { return x_lo * std::pow(x_hi / x_lo, u); };
+  const auto from_v = [&](double v) {
+    return in.log_error ? yr_lo * std::pow(yr_top / yr_lo, v) : yr_lo + v * (yr_top - yr_lo);
+  };
+  std::vector<std::pair<double, double>> pts;
+  std::vector<std::size_t> chars, placed_index(in.points.size(), SIZE_MAX);
+  for (std::size_t i : order) {
+    const ParetoPoint& q = in.points[i];
+    if (!has_cost(q)) continue;
+    placed_index[i] = pts.size();
+    pts.emplace_back(gu(q.cost_cpu_s), gv(has_error(q) ? q.error : band_y));
+    chars.push_back(text_width(q.label));
+  }
+  // Plot area of the 1000 x 680 canvas less the outside key (~230 px) and margins.
+  const std::vector<PlacedLabel> labels =
+      place_labels(pts, chars, static_cast<double>(c.width_px) - 330.0, static_cast<double>(c.height_px) - 190.0);
   std::vector<std::string> groups;
   for (std::size_t i : order) {
     const ParetoPoint& q = in.points[i];
     const std::string group = filter_safe(q.group);
-    c.data.add_row({q.label, group, q.verdict, csv_number(q.cost_cpu_s), csv_number(q.error), q.pareto ? "1" : "0"});
+    std::string plot_y, lx, ly, la;
+    if (placed_index[i] != SIZE_MAX) {
+      const PlacedLabel& l = labels[placed_index[i]];
+      plot_y = csv_number(has_error(q) ? q.error : band_y);
+      lx = csv_number(from_u(l.u));
+      ly = csv_number(from_v(l.v));
+      la = l.left ? "left" : "right";
+    }
+    c.data.add_row({q.label, group, q.verdict, csv_number(q.cost_cpu_s), csv_number(q.error), q.pareto ? "1" : "0",
+                    plot_y, lx, ly, la});
     if (std::find(groups.begin(), groups.end(), group) == groups.end()) groups.push_back(group);
-    if (!(std::isfinite(q.cost_cpu_s) && q.cost_cpu_s > 0.0 && std::isfinite(q.error))) {
+    if (!has_cost(q)) {
       c.notes.push_back("not plotted: " + q.label + (q.verdict.empty() ? "" : " (" + q.verdict + ")") +
-                        ": no finite cost > 0 and error");
-    } else if (in.log_error && !(q.error > 0.0)) {
-      c.notes.push_back("not plotted: " + q.label + ": error " + general(q.error, 6) + " <= 0 on the log error axis");
+                        ": no finite cost > 0");
+    } else if (!has_error(q)) {
+      c.notes.push_back("drawn in the top band: " + q.label + (q.verdict.empty() ? "" : " (" + q.verdict + ")") +
+                        (std::isfinite(q.error) ? ": error " + general(q.error, 4) + " <= 0 on the log error axis"
+                                                : ": no error"));
     }
   }
-  c.width_px = 1000;
-  c.height_px = 680;
-  // y from 0 (or the lowest error) to above the largest error and the tolerance line.
-  double y_lo = 0.0, y_hi = in.tolerance ? *in.tolerance : 0.0;
-  for (const ParetoPoint& q : in.points) {
-    if (!std::isfinite(q.error)) continue;
-    y_lo = std::min(y_lo, q.error);
-    y_hi = std::max(y_hi, q.error);
-  }
-  if (!(y_hi > y_lo)) y_hi = y_lo + 1.0;
-  const double pad = 0.08 * (y_hi - y_lo);
-  // Log axis: the positive errors (and tolerance) span [lo_pos, hi_pos].
-  double lo_pos = in.tolerance && *in.tolerance > 0.0 ? *in.tolerance : std::numeric_limits<double>::infinity();
-  double hi_pos = in.tolerance && *in.tolerance > 0.0 ? *in.tolerance : 0.0;
-  for (const ParetoPoint& q : in.points) {
-    if (!(std::isfinite(q.error) && q.error > 0.0)) continue;
-    lo_pos = std::min(lo_pos, q.error);
-    hi_pos = std::max(hi_pos, q.error);
-  }
-  if (!(hi_pos > 0.0)) lo_pos = 0.1, hi_pos = 1.0;
   const std::string err = in.error_column;
-  const std::string placeable =
-      in.log_error ? "column('cost_cpu_s') > 0 && column(" + gnuplot_string(err) + ") > 0" : "column('cost_cpu_s') > 0";
+  const std::string placed = "column('cost_cpu_s') > 0 && column(" + gnuplot_string(err) + ") == column('plot_y')";
   std::ostringstream p;
-  p << "set title " << gnuplot_string(c.title) << " font ',12'\n"
+  p << title_commands(c.title, c.width_px)
     << "set xlabel 'cost: median CPU time per run [s] (log scale)'\n"
     << "set ylabel " << gnuplot_string(in.error_label) << "\n"
     << "set logscale x\n"
+    << "set xrange [" << general(x_lo, 6) << ":" << general(x_hi, 6) << "]\n"
     << "set grid\n"
-    << "set key outside right top box\n"
-    << "set offsets graph 0.05, graph 0.3, 0, 0\n";
-  if (in.log_error) {
-    p << "set logscale y\n"
-      << "set yrange [" << general(0.5 * lo_pos, 6) << ":" << general(2.0 * hi_pos, 6) << "]\n";
-  } else {
-    p << "set yrange [" << general(y_lo < 0.0 ? y_lo - pad : 0.0, 6) << ":" << general(y_hi + pad, 6) << "]\n";
-  }
+    << "set key outside right top box\n";
+  if (in.log_error) p << "set logscale y\n";
+  p << "set yrange [" << general(yr_lo, 6) << ":" << general(yr_top, 6) << "]\n";
   if (in.tolerance) {
     p << "set arrow 1 from graph 0, first " << num(*in.tolerance) << " to graph 1, first " << num(*in.tolerance)
-      << " nohead dt 2 lw 1.5 lc rgb '#CC0000' front\n";
+      << " nohead dt 2 lw 1.5 lc rgb '" << kToleranceColor << "' front\n";
+  }
+  if (any_marked) {
+    const double sep = in.log_error ? std::sqrt(band_y * 2.0 * hi_pos) : band_y - 0.75 * pad;  // between data and band
+    p << "set arrow 2 from graph 0, first " << general(sep, 6) << " to graph 1, first " << general(sep, 6)
+      << " nohead dt 3 lw 1 lc rgb '#7F7F7F' back\n"
+      << "set label 2 'no error (unstable / failed / <= 0): cost only' at graph 0.01, first " << general(band_y, 6)
+      << " left offset 0,1 font ',8' tc rgb '#555555'\n";
   }
   p << "plot ";
-  // Every series after the first re-reads the same file ('').
   bool first = true;
   const std::string file = data_file(c);
   const auto next = [&]() -> std::ostream& {
@@ -440,18 +674,25 @@ Chart pareto_chart(const ParetoChartInput& in) {
     return p;
   };
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    next() << " using 'cost_cpu_s':" << filtered(placeable + " && " + eq("group", groups[g]), err)
+    next() << " using 'cost_cpu_s':" << filtered(placed + " && " + eq("group", groups[g]), "plot_y")
            << " with points pt 7 ps 1.3 lc rgb " << gnuplot_string(color(g)) << " title "
            << gnuplot_string(groups[g].empty() ? "settings" : groups[g]);
   }
-  next() << " using 'cost_cpu_s':" << filtered(placeable + " && column('pareto') == 1", err)
-         << " with linespoints lw 2 lc rgb '#000000' pt 6 ps 2.2 title 'Pareto front'";
-  // The label by column number: a column name would go through strcol(), which cuts at a quoted comma.
-  next() << " using 'cost_cpu_s':" << filtered(placeable, err) << ":" << c.data.column("label") + 1
-         << " with labels left offset char 0.8,0.6 font ',8' notitle";
+  next() << " using 'cost_cpu_s':" << filtered(placed + " && column('pareto') == 1", "plot_y")
+         << " with linespoints lw 2 lc rgb '" << kDataColor << "' pt 6 ps 2.2 title 'Pareto front'";
+  if (any_marked) {
+    next() << " using 'cost_cpu_s':" << filtered("column('cost_cpu_s') > 0 && column('plot_y') != column(" + gnuplot_string(err) + ")", "plot_y")
+           << " with points pt 2 ps 1.6 lw 2 lc rgb '" << kToleranceColor << "' title 'no error (unstable / failed)'";
+  }
+  // Labels at their placed anchors, by column number: a column name would go through strcol(), which
+  // cuts at a quoted comma.
+  for (const char* align : {"left", "right"}) {
+    next() << " using 'label_x':" << filtered(eq("label_align", align), "label_y") << ":" << c.data.column("label") + 1
+           << " with labels " << align << " font ',8' notitle";
+  }
   if (in.tolerance) {
-    p << ", \\\n     NaN with lines dt 2 lw 1.5 lc rgb '#CC0000' title "
-      << gnuplot_string("tolerance " + general(*in.tolerance, 6));
+    p << ", \\\n     NaN with lines dt 2 lw 1.5 lc rgb '" << kToleranceColor << "' title "
+      << gnuplot_string("tolerance " + display_number(*in.tolerance));
   }
   p << "\n";
   c.plot = p.str();
@@ -462,12 +703,13 @@ Chart pareto_chart(const ParetoChartInput& in) {
 
 const std::vector<VerdictCategory>& verdict_categories() {
   static const std::vector<VerdictCategory> k = {
-      {"reference", "reference setting", "#2166AC"},
-      {"ok", "ok (within tolerance)", "#1A9850"},
-      {"wrong", "stable but wrong (beyond tolerance)", "#FDAE61"},
-      {"unstable", "unstable", "#D73027"},
-      {"failed", "failed (other cause)", "#762A83"},
-      {"no_data", "no data", "#BDBDBD"},
+      // Okabe-Ito hues (jobs/charts/palette.h): good = blues/green, bad = orange/vermillion/purple.
+      {"reference", "reference setting", kSeriesColors[0]},
+      {"ok", "ok (within tolerance)", kSeriesColors[2]},
+      {"wrong", "stable but wrong (beyond tolerance)", kSeriesColors[1]},
+      {"unstable", "unstable", kSeriesColors[3]},
+      {"failed", "failed (other cause)", kSeriesColors[4]},
+      {"no_data", "no data", kMissingColor},
   };
   return k;
 }
@@ -509,7 +751,7 @@ Chart stability_chart(const StabilityChartInput& in) {
   c.width_px = std::max(1000, static_cast<int>(520 + 110 * in.x_values.size()));
   c.height_px = std::max(480, static_cast<int>(220 + 60 * ys.size()));
   std::ostringstream p;
-  p << "set title " << gnuplot_string(c.title) << " font ',12'\n"
+  p << title_commands(c.title, c.width_px)
     << "set xlabel " << gnuplot_string(axis_label(in.x_axis)) << "\n"
     << "set ylabel " << gnuplot_string(in.y_axis.empty() ? std::string() : axis_label(in.y_axis)) << "\n"
     << "set xrange [-0.5:" << num(static_cast<double>(in.x_values.size()) - 0.5) << "]\n"

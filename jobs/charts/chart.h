@@ -42,9 +42,10 @@ struct Chart {
 
 enum class PngTerminal { pngcairo, png };  // png = libgd fallback where cairo is not built in
 
-// The complete script: header (how to re-run it), then for PNG and SVG in turn: terminal, output
+// The complete script: header (how to re-run it), then for PNG, SVG (and PDF) in turn: terminal, output
 // `<stem>.png` / `<stem>.svg`, chart.plot. Paths are relative: run it in the output directory.
-std::string gnuplot_script(const Chart& chart, PngTerminal png = PngTerminal::pngcairo);
+// With pdf (gnuplot has pdfcairo) also `<stem>.pdf` at the same size (96 px per inch).
+std::string gnuplot_script(const Chart& chart, PngTerminal png = PngTerminal::pngcairo, bool pdf = false);
 
 // THE way any text (names, labels, titles, file names) enters a gnuplot script: a gnuplot string
 // expression whose value is `text`, byte for byte, and in which gnuplot substitutes nothing. Printable
@@ -60,8 +61,24 @@ std::string gnuplot_string(std::string_view text);
 inline constexpr std::size_t kMaxStemTokenChars = 96;
 std::string file_stem_token(std::string_view text);
 
-// Display text of an axis value given as JSON text: a JSON string without its quotes, else as is.
+// A number for people: at most 4 significant digits (%.4g: 0.06250000000000011 -> "0.0625").
+std::string display_number(double v);
+
+// Display text of an axis value given as JSON text: a JSON string without its quotes, a non-integer
+// number by display_number, else as is.
 std::string display_value(std::string_view value_json);
+
+// "frequency = 25 Hz, amplitude = 0.002 m" of a setting: axis words and units as axis_label, values
+// by display_value (titles; setting_label stays the compact key=value form for point labels).
+std::string setting_text(const std::vector<AxisValue>& setting);
+
+// `text` with each line broken at spaces so that no line exceeds max_chars code points (longer words
+// stay whole); existing line breaks kept.
+std::string wrap_text(std::string_view text, std::size_t max_chars);
+
+// "set title ... font F" with the title wrapped to the canvas width and a top margin that holds all
+// its lines (titles were cut off otherwise).
+std::string title_commands(const std::string& title, int width_px, std::string_view font = ",12");
 
 // "last_token=value, ..." of a setting (axes named by the last JSON Pointer token).
 std::string setting_label(const std::vector<AxisValue>& setting);
@@ -79,6 +96,10 @@ struct ModelCurve {
   std::string status;  // stored fit status keyword
   bool usable = true;  // fitting::usable(status): drawn solid, else dashed with the status in the key
   std::vector<double> t_s, remaining_fraction;  // model evaluated from the stored parameters
+  // Ranking within the curve (AICc of the usable, comparable fits of this scope): best = lowest.
+  bool best = false;
+  double delta_aicc = kChartNaN;
+  std::string note{};  // replaces the ΔAICc in the key, e.g. "joint fit (not ranked per curve)"
 };
 
 struct ResidualPanel {
@@ -89,6 +110,8 @@ struct ResidualPanel {
 };
 
 struct ResidualChartInput {
+  std::string title, stem;  // empty: from the run ("residual curves: sweep ..." / residual_<job>)
+  std::string data_title = "DEM run";  // key of the data points ("measured" for fit-csv)
   std::string sweep_name;
   std::int64_t job_id = 0, run_id = 0, seed = 0;
   std::vector<AxisValue> setting;  // the job's swept values
@@ -96,8 +119,10 @@ struct ResidualChartInput {
   std::vector<std::string> notes;
 };
 
-// One panel per scope (multiplot, at most 2 columns), data as black points, one coloured line per
-// model (colour fixed by model name, the same in every panel). CSV columns:
+// One panel per scope with samples (multiplot, at most 2 columns; with an odd number of panels the
+// free cell holds the shared key), data as black points, one line per model in its palette style
+// (jobs/charts/palette.h: colour, dash and marker fixed by model name), keyed with the best model and
+// ΔAICc or the fit status. The title names the setting in words with units. CSV columns:
 // scope,curve,series,model,fit_status,t_s,remaining_fraction with series = data | model.
 Chart residual_chart(const ResidualChartInput& input);
 

@@ -1,4 +1,5 @@
 #include "jobs/charts/chart_cd.h"
+#include "jobs/charts/palette.h"
 
 #include <algorithm>
 #include <cmath>
@@ -49,7 +50,7 @@ Chart cd_chart(const std::string& sweep_name, const Benchmark& b) {
   c.height_px = std::max(420, 160 + 40 * k + 30 * bars);
   const std::size_t label_col = c.data.column("label") + 1;
   std::ostringstream p;
-  p << "set title " << gnuplot_string(c.title) << " font ',11'\n"
+  p << title_commands(c.title, c.width_px, ",11")
     << "set xlabel \"mean rank (1 = best)\"\n"
     << "set xrange [0.5:" << csv_number(k + 0.5) << "]\n"
     << "set yrange [" << csv_number(0.4 - 0.45 * (bars + 1)) << ":" << csv_number(k + 1.6) << "]\n"
@@ -58,12 +59,12 @@ Chart cd_chart(const std::string& sweep_name, const Benchmark& b) {
     << "set grid xtics lc rgb '#dddddd'\n"
     << "unset key\n"
     << "plot " << gnuplot_string(c.stem + ".csv")
-    << " using 'mean_rank':'y':'mean_rank_lo':'mean_rank_hi' with xerrorbars pt 7 ps 1.3 lc rgb '#0072b2' notitle, \\\n"
+    << " using 'mean_rank':'y':'mean_rank_lo':'mean_rank_hi' with xerrorbars pt 7 ps 1.3 lc rgb '" << series_style(0).color << "' notitle, \\\n"
     << "     '' using 'mean_rank':'y':" << label_col << " with labels offset char 0,0.9 font ',10' notitle, \\\n"
     << "     '' using 'x':'y_bar':'dx':(0) with vectors nohead lw 7 lc rgb '#000000' notitle, \\\n"
     << "     '' using 'x':'y_bar':" << label_col << " with labels offset char 0,-0.8 left font ',9' notitle, \\\n"
-    << "     '' using 'x':'y_cd':'dx':(0) with vectors heads size screen 0.008,90 lw 2 lc rgb '#d55e00' notitle, \\\n"
-    << "     '' using 'x':'y_cd':" << label_col << " with labels offset char 0,0.8 left font ',9' tc rgb '#d55e00' notitle\n";
+    << "     '' using 'x':'y_cd':'dx':(0) with vectors heads size screen 0.008,90 lw 2 lc rgb '" << kToleranceColor << "' notitle, \\\n"
+    << "     '' using 'x':'y_cd':" << label_col << " with labels offset char 0,0.8 left font ',9' tc rgb '" << kToleranceColor << "' notitle\n";
   c.plot = p.str();
   if (b.too_few_points) c.notes.push_back(b.verdict);
   return c;

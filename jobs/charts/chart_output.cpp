@@ -3,6 +3,8 @@
 #include <stdlib.h>
 
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "jobs/io/atomic_file.h"
 
@@ -50,12 +52,14 @@ ChartFiles write_chart(const Chart& chart, const fs::path& dir, const GnuplotLoc
   f.script = dir / (chart.stem + ".gp");
   f.png = dir / (chart.stem + ".png");
   f.svg = dir / (chart.stem + ".svg");
+  f.pdf = dir / (chart.stem + ".pdf");
   const std::string csv = to_csv(chart.data);
   if (!gnuplot.path) {
     write_file_atomic(f.csv, csv);
     write_file_atomic(f.script, gnuplot_script(chart, PngTerminal::pngcairo));
     fs::remove(f.png, ec);  // a stale image is never left as if it were current
     fs::remove(f.svg, ec);
+    fs::remove(f.pdf, ec);
     f.message = "gnuplot not found (" + gnuplot.looked_at + "; set " + kGnuplotEnv +
                 " to its path): wrote the data and the script only; render with `gnuplot " + f.script.filename().string() +
                 "` in " + dir.string();
@@ -67,7 +71,8 @@ ChartFiles write_chart(const Chart& chart, const fs::path& dir, const GnuplotLoc
   const StagingDir stage(dir);
   const fs::path staged = stage.path() / chart.stem;
   write_file_atomic(staged.string() + ".csv", csv);
-  write_file_atomic(staged.string() + ".gp", gnuplot_script(chart, probe_png_terminal(*gnuplot.path)));
+  f.has_pdf = probe_pdf_terminal(*gnuplot.path);
+  write_file_atomic(staged.string() + ".gp", gnuplot_script(chart, probe_png_terminal(*gnuplot.path), f.has_pdf));
   const ProcessOutcome r =
       run_process({*gnuplot.path, f.script.filename().string()}, stage.path().string(), timeout_s);
   f.gnuplot_output = r.output;
@@ -77,15 +82,16 @@ ChartFiles write_chart(const Chart& chart, const fs::path& dir, const GnuplotLoc
                                        : "exited with " + std::to_string(r.exit_code);
     throw std::runtime_error("gnuplot (" + *gnuplot.path + ") " + how + " on " + f.script.string() + ":\n" + r.output);
   }
-  for (const char* ext : {".png", ".svg"}) {
+  std::vector<std::pair<const char*, fs::path>> images{{".png", f.png}, {".svg", f.svg}};
+  if (f.has_pdf) images.emplace_back(".pdf", f.pdf);
+  for (const auto& [ext, target] : images) {
     if (!non_empty_file(staged.string() + ext)) {
       throw std::runtime_error("gnuplot left " + (dir / (chart.stem + ext)).string() + " missing or empty:\n" + r.output);
     }
   }
-  for (const auto& [ext, target] : {std::pair<const char*, fs::path>{".csv", f.csv}, {".gp", f.script},
-                                    {".png", f.png}, {".svg", f.svg}}) {
-    install_file_atomic(staged.string() + ext, target);
-  }
+  images.insert(images.begin(), {{".csv", f.csv}, {".gp", f.script}});
+  for (const auto& [ext, target] : images) install_file_atomic(staged.string() + ext, target);
+  if (!f.has_pdf) fs::remove(f.pdf, ec);  // no stale PDF beside a new PNG
   f.rendered = true;
   return f;
 }

@@ -1,6 +1,7 @@
 // Writing a chart (jobs/charts/chart.h) into an output directory and rendering it with gnuplot
 // (jobs/charts/gnuplot.h). Files: DIR/<stem>.csv (the plotted data), DIR/<stem>.gp (the script; edit and
-// re-run with `gnuplot <stem>.gp` in DIR), DIR/<stem>.png and DIR/<stem>.svg (rendered).
+// re-run with `gnuplot <stem>.gp` in DIR), DIR/<stem>.png, DIR/<stem>.svg and, where gnuplot has
+// pdfcairo, DIR/<stem>.pdf (rendered).
 #pragma once
 
 #include <filesystem>
@@ -12,8 +13,9 @@
 namespace sievebench::jobs {
 
 struct ChartFiles {
-  std::filesystem::path csv, script, png, svg;
+  std::filesystem::path csv, script, png, svg, pdf;
   bool rendered = false;       // png and svg written, non-empty
+  bool has_pdf = false;        // gnuplot has pdfcairo: pdf written too (same size, 96 px per inch)
   std::string message;         // when not rendered: why (gnuplot missing, where it was looked for)
   std::string gnuplot_output;  // what gnuplot printed (warnings), when it ran
 };

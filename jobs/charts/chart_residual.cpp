@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -63,27 +64,16 @@ std::string value_text(const json& v) { return v.is_number() ? number_text(v.get
 
 }  // namespace
 
-std::vector<double> evaluate_model(const fitting::ModelInfo& model, const std::vector<double>& params,
-                                   const std::vector<double>& t_s, const fitting::CurveInfo& info) {
-  std::vector<double> r;
-  r.reserve(t_s.size());
-  for (double t : t_s) {
-    const double v = fitting::predict(model, params, t, info);
-    r.push_back(std::isfinite(v) ? v : kChartNaN);
+void mark_best_by_aicc(ResidualPanel& panel) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const ModelCurve& m : panel.models) {
+    if (std::isfinite(m.delta_aicc)) best = std::min(best, m.delta_aicc);
   }
-  return r;
-}
-
-std::optional<std::vector<double>> stored_params(const fitting::ModelInfo& model, const std::string& params_json) {
-  const json j = json::parse(params_json, nullptr, false);
-  if (!j.is_object()) return std::nullopt;
-  std::vector<double> out;
-  for (const std::string& name : model.param_names) {
-    const auto it = j.find(name);
-    if (it == j.end() || !it->is_number() || !std::isfinite(it->get<double>())) return std::nullopt;
-    out.push_back(it->get<double>());
+  for (ModelCurve& m : panel.models) {
+    if (!std::isfinite(m.delta_aicc)) continue;
+    m.delta_aicc -= best;
+    m.best = m.delta_aicc == 0.0;
   }
-  return out;
 }
 
 ResidualChartInput residual_input(const std::vector<db::ResidualCurve>& classes, const std::vector<db::FitRecord>& fits,
@@ -137,6 +127,7 @@ ResidualChartInput residual_input(const std::vector<db::ResidualCurve>& classes,
         const fitting::Curve& cv = rt.target.curves[i];
         if (rt.scopes[i] == db::kScopeAllUndersize) continue;
         ModelCurve m{rec.model, rec.status, usable, grid, evaluate_model(*model, *params, grid, info_for(cv))};
+        m.note = "joint fit of all classes (not ranked per curve)";
         for (std::size_t k = 0; k < grid.size(); ++k) mix[k] += cv.initial * m.remaining_fraction[k];
         w0 += cv.initial;
         in.panels[i].models.push_back(std::move(m));
@@ -144,6 +135,7 @@ ResidualChartInput residual_input(const std::vector<db::ResidualCurve>& classes,
       for (std::size_t i = 0; i < rt.target.curves.size(); ++i) {
         if (rt.scopes[i] != db::kScopeAllUndersize || !(w0 > 0.0)) continue;
         ModelCurve m{rec.model, rec.status, usable, grid, mix};
+        m.note = "joint fit, mass-weighted mixture (not ranked per curve)";
         for (double& v : m.remaining_fraction) v /= w0;
         in.panels[i].models.push_back(std::move(m));
       }
@@ -154,12 +146,18 @@ ResidualChartInput residual_input(const std::vector<db::ResidualCurve>& classes,
       if (rt.scopes[i] != rec.scope) continue;
       ModelCurve m{rec.model, rec.status, usable, grid,
                    evaluate_model(*model, *params, grid, info_for(rt.target.curves[i]))};
-      if (model->windowed) clip_to_window(m);
+      if (model->windowed) {
+        clip_to_window(m);
+        m.note = "window fit 1 - R <= 0.3 (not AICc-comparable)";
+      } else if (usable && rec.aicc && std::isfinite(*rec.aicc)) {
+        m.delta_aicc = *rec.aicc;  // made relative to the panel's best below
+      }
       in.panels[i].models.push_back(std::move(m));
       placed = true;
     }
     if (!placed) in.notes.push_back(rec.model + " fit of " + scope_text(rec.scope) + ": no such curve in the run, not drawn");
   }
+  for (ResidualPanel& p : in.panels) mark_best_by_aicc(p);
   for (ResidualPanel& p : in.panels) {
     std::stable_sort(p.models.begin(), p.models.end(), [](const ModelCurve& a, const ModelCurve& b) {
       return registry_index(a.model) < registry_index(b.model);

@@ -23,6 +23,7 @@
 #include "db/records.h"
 #include "fitting/curve.h"
 #include "fitting/model_registry.h"
+#include "jobs/analysis/stored_fit.h"
 #include "jobs/charts/chart.h"
 
 namespace sievebench::jobs {
@@ -30,14 +31,9 @@ namespace sievebench::jobs {
 inline constexpr int kResidualGridPoints = 201;
 inline constexpr double kPowerLawWindowMaxPassed = 0.3;  // fitting/models/power_law.h kWindowMaxPassed
 
-// R(t) of `model` with user parameters `params` at each of `t_s`; NaN where the model gives no
-// finite value.
-std::vector<double> evaluate_model(const fitting::ModelInfo& model, const std::vector<double>& params,
-                                   const std::vector<double>& t_s, const fitting::CurveInfo& info);
-
-// User parameters of a stored fit in the model's param_names order; nullopt if one is missing or not
-// a finite number.
-std::optional<std::vector<double>> stored_params(const fitting::ModelInfo& model, const std::string& params_json);
+// In: models whose delta_aicc holds their AICc (finite only for usable, AICc-comparable fits). Out:
+// delta_aicc = AICc - the panel's lowest, best = the lowest (ties: all of them).
+void mark_best_by_aicc(ResidualPanel& panel);
 
 // Pure: the panels of one run. Fits of unknown models are noted and skipped.
 ResidualChartInput residual_input(const std::vector<db::ResidualCurve>& classes, const std::vector<db::FitRecord>& fits,

@@ -1,4 +1,5 @@
 #include "jobs/charts/chart_response.h"
+#include "jobs/charts/palette.h"
 
 #include <algorithm>
 #include <cmath>
@@ -82,7 +83,7 @@ Chart response_chart(const PredictionData& data, const ResponseModel& model, con
   }
   std::ostringstream g;
   const std::string xlabel = gnuplot_string(axis_label(data.axes[xi].path));
-  g << "set title " << gnuplot_string(c.title) << "\n"
+  g << title_commands(c.title, c.width_px)
     << "set xlabel " << xlabel << "\n"
     << "set grid\n";
   if (data.axes[xi].range.log) g << "set logscale x\n";
@@ -101,7 +102,7 @@ Chart response_chart(const PredictionData& data, const ResponseModel& model, con
       << where("surrogate", "upper") << " with filledcurves fc rgb '#9ecae1' fs transparent solid 0.5 title "
       << gnuplot_string("surrogate mean ± 2σ") << ", \\\n"
       << "     '' using " << gnuplot_string("x") << ":" << where("surrogate", "mean")
-      << " with lines lw 2 lc rgb '#0072B2' title " << gnuplot_string("surrogate mean") << ", \\\n"
+      << " with lines lw 2 lc rgb '" << series_style(0).color << "' title " << gnuplot_string("surrogate mean") << ", \\\n"
       << "     '' using " << gnuplot_string("x") << ":" << where("design", "mean") << ":" << where("design", "sd")
       << " with yerrorbars pt 7 ps 0.9 lc rgb '#000000' title " << gnuplot_string("design points: seed mean ± sd")
       << "\n";
@@ -121,14 +122,14 @@ Chart response_chart(const PredictionData& data, const ResponseModel& model, con
     if (data.axes[y_index].range.log) g << "set logscale y\n";
     g << "set ylabel " << gnuplot_string(axis_label(data.axes[y_index].path)) << "\n"
       << "set cblabel " << gnuplot_string(param + " (surrogate mean)") << "\n"
-      << "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 '#5ec962', 1 '#fde725')\n"
+      << viridis_palette() << "\n"
       << "set key outside bottom center box opaque\n"
       // Square markers on the grid (regular in the scaled axes, so also on log axes; `with image` needs
       // a grid regular in the data values).
       << "plot " << data_file(c) << " using " << gnuplot_string("x") << ":" << gnuplot_string("y") << ":"
       << where("surrogate", "mean") << " with points pt 5 ps 2.6 palette notitle, \\\n"
       << "     '' using " << gnuplot_string("x") << ":" << where("design", "y")
-      << " with points pt 7 ps 1.2 lc rgb '#D55E00' title " << gnuplot_string("design points") << "\n";
+      << " with points pt 7 ps 1.2 lc rgb '" << series_style(3).color << "' title " << gnuplot_string("design points") << "\n";
   }
   for (auto& row : design_rows) c.data.add_row(std::move(row));
   c.plot = g.str();
@@ -189,7 +190,7 @@ Chart predict_chart(const PredictionData& data, const Prediction& p) {
       << ":" << where_scope(pc.label, "prediction", "upper")
       << " with filledcurves fc rgb '#9ecae1' fs transparent solid 0.5 title " << gnuplot_string("95 % band") << ", \\\n"
       << "     '' using " << gnuplot_string("t_s") << ":" << where_scope(pc.label, "prediction", "remaining_fraction")
-      << " with lines lw 2 lc rgb '#0072B2' title " << gnuplot_string("predicted R(t)");
+      << " with lines lw 2 lc rgb '" << series_style(0).color << "' title " << gnuplot_string("predicted R(t)");
     if (dem) {
       g << ", \\\n     '' using " << gnuplot_string("t_s") << ":" << where_scope(pc.label, "dem", "remaining_fraction")
         << " with points pt 7 ps 0.4 lc rgb '#000000' title " << gnuplot_string("DEM runs");

@@ -72,16 +72,16 @@ ParetoChartInput pareto_input(const Study& study) {
   ParetoChartInput in;
   in.stem = "pareto_" + file_stem_token(study.sweep_name);
   in.error_column = "max_abs_delta_r";
-  in.error_label = "accuracy: max |ΔR(t)| against the reference [-]";
+  in.error_label = "error: max |ΔR(t)| against the reference [-] (lower = more accurate)";
   in.tolerance = study.options.tolerance_max_abs_delta_r;
   std::vector<std::string> axes;
   for (const auto& a : study.axes) axes.push_back(last_token(a));
   std::string ref = study.reference_index >= 0
                         ? setting_label(study.settings[static_cast<std::size_t>(study.reference_index)].setting)
                         : std::string("none");
-  in.title = "accuracy vs cost: sweep " + study.sweep_name + " over " + join(axes, " x ") + "\nreference " + ref +
+  in.title = "error vs cost: sweep " + study.sweep_name + " over " + join(axes, " x ") + "\nreference " + ref +
              (std::isfinite(study.reference_noise)
-                  ? ", its seed noise max |ΔR| = " + number_text(study.reference_noise)
+                  ? ", its seed noise max |ΔR| = " + display_number(study.reference_noise)
                   : std::string());
   for (const SettingSummary& s : study.settings) {
     ParetoPoint q;
@@ -167,7 +167,7 @@ ParetoChartInput pareto_input_from_csv(std::string_view csv_text, const std::str
   ParetoChartInput in;
   const std::string stem = std::filesystem::path(source).stem().string();
   in.stem = "pareto_" + file_stem_token(stem.empty() ? source : stem);
-  in.title = "accuracy vs cost: " + source;
+  in.title = "error vs cost: " + source;
   for (std::size_t r = 1; r < records.size(); ++r) {
     const auto& rec = records[r];
     const int line = static_cast<int>(r) + 1;

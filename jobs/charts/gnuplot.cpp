@@ -103,4 +103,8 @@ PngTerminal probe_png_terminal(const std::string& gnuplot) {
   return r.exit_code == 0 ? PngTerminal::pngcairo : PngTerminal::png;
 }
 
+bool probe_pdf_terminal(const std::string& gnuplot) {
+  return run_process({gnuplot, "-e", "set terminal pdfcairo"}, ".", 20.0).exit_code == 0;
+}
+
 }  // namespace sievebench::jobs

@@ -38,4 +38,7 @@ ProcessOutcome run_process(const std::vector<std::string>& argv, const std::stri
 // pngcairo if `gnuplot -e "set terminal pngcairo"` succeeds, else the libgd png terminal.
 PngTerminal probe_png_terminal(const std::string& gnuplot);
 
+// Whether `gnuplot -e "set terminal pdfcairo"` succeeds (PDF output beside PNG and SVG).
+bool probe_pdf_terminal(const std::string& gnuplot);
+
 }  // namespace sievebench::jobs

@@ -170,6 +170,12 @@ class ChartCommand : public ::testing::Test {
     if (!gnuplot_) return;
     EXPECT_TRUE(valid_png(box_.read(dir + "/" + stem + ".png")));
     EXPECT_TRUE(well_formed_svg(box_.read(dir + "/" + stem + ".svg")));
+    // PDF where gnuplot has pdfcairo (bootstrap's gnuplot-nox has it): a PDF file, complete.
+    if (jobs::probe_pdf_terminal(*jobs::find_gnuplot().path)) {
+      const std::string pdf = box_.read(dir + "/" + stem + ".pdf");
+      EXPECT_EQ(pdf.rfind("%PDF-", 0), 0u);
+      EXPECT_NE(pdf.find("%%EOF", pdf.size() > 64 ? pdf.size() - 64 : 0), std::string::npos);
+    }
   }
 
   Sandbox box_;
@@ -354,6 +360,13 @@ TEST_F(ChartCommand, ParetoFromAUserCsvAndUsageErrors) {
 
   EXPECT_EQ(box_.run({"chart", "residual"}).exit_code, 2);  // --job required
   EXPECT_EQ(box_.run({"chart", "pareto", "--out", "x"}).exit_code, 2);
+  // --size sets the image size; a malformed size is refused naming the option.
+  const auto sized = box_.run({"chart", "pareto", "--csv", "restitution.csv", "--size", "1600x900", "--out", "sized"});
+  ASSERT_EQ(sized.exit_code, 0) << sized.err;
+  EXPECT_TRUE(contains(box_.read("sized/pareto_restitution.gp"), "size 1600,900"));
+  const auto badsize = box_.run({"chart", "pareto", "--csv", "restitution.csv", "--size", "big", "--out", "sized2"});
+  EXPECT_EQ(badsize.exit_code, 1);
+  EXPECT_TRUE(contains(badsize.err, "--size 'big'")) << badsize.err;
   EXPECT_EQ(box_.run({"chart", "pareto", "--sweep", "a", "--csv", "b.csv"}).exit_code, 2);
   EXPECT_EQ(box_.run({"chart", "bogus"}).exit_code, 2);
   EXPECT_EQ(box_.run({"chart", "pareto", "--csv", "restitution.csv", "--tolerance", "-1"}).exit_code, 2);

@@ -9,12 +9,14 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +25,8 @@
 #include "jobs/charts/chart_study.h"
 #include "jobs/charts/chart_table.h"
 #include "jobs/charts/gnuplot.h"
+#include "jobs/charts/palette.h"
+#include "fitting/model_registry.h"
 
 namespace sievebench::jobs {
 namespace {
@@ -143,7 +147,8 @@ TEST(ChartPareto, CsvMarksThePointsAsPassedFrontFirstAndScriptHasSeries) {
   in.points[2].pareto = true;  // marked as given, even though the chart would not decide it
   in.points[3].verdict = "unstable";
   const Chart c = pareto_chart(in);
-  EXPECT_EQ(c.data.columns, (std::vector<std::string>{"label", "group", "verdict", "cost_cpu_s", "max_abs_delta_r", "pareto"}));
+  EXPECT_EQ(c.data.columns, (std::vector<std::string>{"label", "group", "verdict", "cost_cpu_s", "max_abs_delta_r", "pareto",
+                                                     "plot_y", "label_x", "label_y", "label_align"}));
   ASSERT_EQ(c.data.rows.size(), 4u);
   // Front rows first, by ascending cost (so the connecting line is one contiguous series).
   EXPECT_EQ(c.data.rows[0][0], "mid");
@@ -167,8 +172,9 @@ TEST(ChartPareto, CsvMarksThePointsAsPassedFrontFirstAndScriptHasSeries) {
 }
 
 // Log error axis: logscale y, range a factor 2 around the positive errors and the tolerance
-// (0.001 .. 0.1 -> [0.0005:0.2]), points with error <= 0 filtered out of every series and named in
-// the notes; the linear default has no logscale y.
+// (0.001 .. 0.1 -> [0.0005:0.2]); a point with error <= 0 is drawn in a band above the data (band
+// at 1.6 x 0.2 = 0.32, range to 1.8 x 0.32 = 0.576) and named in the notes; the linear default has
+// no logscale y and no band.
 TEST(ChartPareto, LogErrorAxisPlacesOnlyPositiveErrors) {
   ParetoChartInput in;
   in.stem = "pareto_log";
@@ -179,13 +185,16 @@ TEST(ChartPareto, LogErrorAxisPlacesOnlyPositiveErrors) {
                point("euler", 0.9, 0.1, "b")};
   const Chart c = pareto_chart(in);
   EXPECT_TRUE(contains(c.plot, "set logscale y"));
-  EXPECT_TRUE(contains(c.plot, "set yrange [0.0005:0.2]"));
-  EXPECT_TRUE(contains(c.plot, "column('cost_cpu_s') > 0 && column('error') > 0"));
+  EXPECT_TRUE(contains(c.plot, "set yrange [0.0005:0.576]"));
+  EXPECT_TRUE(contains(c.plot, "title 'no error (unstable / failed)'"));
+  // "exact" (the dearest: last row) at the band height 0.32 (round-off of 0.2 x 1.6 only).
+  EXPECT_NEAR(std::stod(c.data.rows.back()[c.data.column("plot_y")]), 0.32, 1e-12);
   ASSERT_EQ(c.notes.size(), 1u);
   EXPECT_TRUE(contains(c.notes[0], "exact: error 0 <= 0 on the log error axis"));
   in.log_error = false;
   const Chart linear = pareto_chart(in);
   EXPECT_FALSE(contains(linear.plot, "set logscale y"));
+  EXPECT_FALSE(contains(linear.plot, "no error (unstable / failed)"));
   EXPECT_TRUE(linear.notes.empty());
 }
 
@@ -358,7 +367,8 @@ TEST_F(ResidualInputTest, ChartCsvHasOneRowGroupPerModelAndScriptNamesThem) {
   EXPECT_EQ(count_where(c.data, {{"scope", "0"}, {"model", "first_order"}}), static_cast<std::size_t>(kResidualGridPoints));
   EXPECT_EQ(count_where(c.data, {{"scope", "-1"}, {"model", "gaudin_trials"}}), static_cast<std::size_t>(kResidualGridPoints));
   EXPECT_EQ(count_where(c.data, {{"scope", "2"}}), 0u);
-  EXPECT_TRUE(contains(c.title, "sweep dt-study, job 7 (run 5, seed 3): fraction_of_contact_time=0.05"));
+  // Words and units, not raw keys (fraction_of_contact_time=0.05) in the title.
+  EXPECT_TRUE(contains(c.title, "sweep dt-study, job 7 (run 5, seed 3)\nfraction of contact time = 0.05")) << c.title;
   EXPECT_TRUE(contains(c.plot, "set multiplot layout 2,2"));
   EXPECT_TRUE(contains(c.plot, "title 'DEM run'"));
   EXPECT_TRUE(contains(c.plot, "title 'first_order'"));
@@ -368,7 +378,7 @@ TEST_F(ResidualInputTest, ChartCsvHasOneRowGroupPerModelAndScriptNamesThem) {
   EXPECT_TRUE(contains(c.plot, "set ylabel 'remaining mass fraction R [-]'"));
 
   const std::string gp = gnuplot_script(c, PngTerminal::pngcairo);
-  EXPECT_TRUE(contains(gp, "set terminal pngcairo noenhanced size 1440,1100"));
+  EXPECT_TRUE(contains(gp, "set terminal pngcairo noenhanced size 1440,1120"));
   EXPECT_TRUE(contains(gp, "set terminal svg noenhanced"));
   EXPECT_TRUE(contains(gp, "set output 'residual_7'.'.'.ext"));
   EXPECT_TRUE(contains(gp, "set datafile columnheaders"));
@@ -643,8 +653,9 @@ class ChartInjection : public ::testing::Test {
     for (const auto& e : std::filesystem::recursive_directory_iterator(dir_)) {
       names.insert(std::filesystem::relative(e.path(), dir_).string());
     }
-    const std::set<std::string> expected = {"out", "out/" + c.stem + ".csv", "out/" + c.stem + ".gp",
-                                            "out/" + c.stem + ".png", "out/" + c.stem + ".svg"};
+    std::set<std::string> expected = {"out", "out/" + c.stem + ".csv", "out/" + c.stem + ".gp",
+                                      "out/" + c.stem + ".png", "out/" + c.stem + ".svg"};
+    if (f.has_pdf) expected.insert("out/" + c.stem + ".pdf");
     EXPECT_EQ(names, expected);  // no marker file m<n>: nothing ran
     std::ifstream in(f.svg);
     const std::string svg((std::istreambuf_iterator<char>(in)), {});
@@ -713,6 +724,185 @@ TEST_F(ChartInjection, StabilityTitleAxesAndValuesAreText) {
   in.tolerance_max_abs_delta_r = 0.02;
   in.cells.push_back({in.x_values[0], in.y_values[0], "ok", 0.01, 1});
   render_and_check(stability_chart(in), tags(texts_.size()));
+}
+
+Study small_study_for_pareto() { return small_study(); }
+
+// ---- defects of the charts a user reported, one test each -----------------------------------------
+
+TEST(ChartDefects, AxisValuesInLabelsHaveAtMostFourSignificantDigits) {
+  // A dt/t_c of 1/16 computed in floating point used to show as 0.06250000000000011.
+  EXPECT_EQ(display_value("0.06250000000000011"), "0.0625");
+  EXPECT_EQ(display_value("0.1234567"), "0.1235");
+  EXPECT_EQ(display_value("25"), "25");  // integers as typed
+  EXPECT_EQ(display_value("\"0.06250000000000011\""), "0.06250000000000011");  // strings as typed
+  EXPECT_EQ(setting_label({{"/run/time_step/fraction_of_contact_time", "0.06250000000000011"}}),
+            "fraction_of_contact_time=0.0625");
+  EXPECT_EQ(setting_text({{"/motion/frequency_hz", "25"}, {"/motion/amplitude_m", "0.0020000000000000005"}}),
+            "frequency = 25 Hz, amplitude = 0.002 m");
+}
+
+TEST(ChartDefects, LongTitlesAreWrappedAndGetATopMarginForEveryLine) {
+  const std::string title = "model ranking: sweep a-rather-long-sweep-name by /run/time_step/fraction_of_contact_time "
+                            "(120 runs, 480 curves compared)\ncell = mean AICc rank within each curve, 1 = best; "
+                            "grey = not ranked; best overall: first_order_residue (average mean rank 1.25)";
+  const std::string wrapped = wrap_text(title, 60);
+  std::istringstream lines(wrapped);
+  int n = 0;
+  for (std::string line; std::getline(lines, line); ++n) EXPECT_LE(line.size(), 60u) << line;
+  EXPECT_GE(n, 4);
+  // Words survive intact and in order.
+  std::string flat = wrapped;
+  std::replace(flat.begin(), flat.end(), '\n', ' ');
+  std::string flat_title = title;
+  std::replace(flat_title.begin(), flat_title.end(), '\n', ' ');
+  EXPECT_EQ(flat, flat_title);
+  const std::string cmd = title_commands(title, 600);  // (600 - 40) / 9 = 62 characters per line
+  const int lines_out = 1 + static_cast<int>(std::count(cmd.begin(), cmd.end(), '\\'));  // one "\012" per break
+  EXPECT_GE(lines_out, 4);
+  EXPECT_TRUE(contains(cmd, "set tmargin " + std::to_string(static_cast<int>(std::ceil(1.35 * lines_out + 1.5)))))
+      << cmd;
+}
+
+TEST(ChartDefects, ParetoLabelsDoNotOverlapRangeFitsTheDataUnstableIsShownErrorIsNamed) {
+  // Five settings clustered within a few percent in cost and error (they used to be labelled on top
+  // of each other), costs <= 1.2 s (the x axis used to run to 30 s), one unstable setting with a cost
+  // but no error (it used to be dropped, with a note on stderr only).
+  ParetoChartInput in;
+  in.stem = "p";
+  in.title = "t";
+  in.error_label = "error: max |ΔR(t)| against the reference [-] (lower = more accurate)";
+  in.points = {point("dt=0.02", 1.2, 0.0100), point("dt=0.025", 1.15, 0.0102), point("dt=0.03", 1.1, 0.0104),
+               point("dt=0.035", 1.05, 0.0106), point("dt=0.04", 1.0, 0.0108), point("dt=0.2", 0.2, 0.05)};
+  ParetoPoint unstable = point("dt=1.5", 0.1, NAN);
+  unstable.verdict = "unstable";
+  in.points.push_back(unstable);
+  const Chart c = pareto_chart(in);
+  // x range: a factor 1.5 below the cheapest (0.1 s) and 2 above the dearest (1.2 s).
+  EXPECT_TRUE(contains(c.plot, "set xrange [0.0666667:2.4]")) << c.plot;
+  // The unstable setting is on the chart, marked, and in the notes.
+  EXPECT_TRUE(contains(c.plot, "title 'no error (unstable / failed)'"));
+  const auto rows = rows_where(c.data, "label", "dt=1.5");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_FALSE(rows[0][c.data.column("plot_y")].empty());
+  EXPECT_TRUE(contains(c.notes.at(0), "dt=1.5 (unstable): no error"));
+  // Label boxes (6 px per character, 13 px high, in the 670 x 490 px plot area the chart assumes)
+  // do not overlap each other.
+  const double lx0 = std::log(0.1 / 1.5), lx1 = std::log(2.4);
+  double ytop = 0;
+  for (const auto& r : c.data.rows) ytop = std::max(ytop, std::stod(r[c.data.column("label_y")]));
+  struct Box {
+    double u0, v0, u1, v1;
+  };
+  std::vector<Box> boxes;
+  const std::string range = c.plot.substr(c.plot.find("set yrange [") + 12);
+  const double y0 = std::stod(range), y1 = std::stod(range.substr(range.find(':') + 1));
+  for (const auto& r : c.data.rows) {
+    const double u = (std::log(std::stod(r[c.data.column("label_x")])) - lx0) / (lx1 - lx0) * 670.0;
+    const double v = (std::stod(r[c.data.column("label_y")]) - y0) / (y1 - y0) * 490.0;
+    const double w = 6.0 * r[c.data.column("label")].size();
+    const bool left = r[c.data.column("label_align")] == "left";
+    boxes.push_back({left ? u : u - w, v - 6.5, left ? u + w : u, v + 6.5});
+  }
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    for (std::size_t j = i + 1; j < boxes.size(); ++j) {
+      const bool apart = boxes[i].u1 <= boxes[j].u0 + 1e-9 || boxes[j].u1 <= boxes[i].u0 + 1e-9 ||
+                         boxes[i].v1 <= boxes[j].v0 + 1e-9 || boxes[j].v1 <= boxes[i].v0 + 1e-9;
+      EXPECT_TRUE(apart) << c.data.rows[i][0] << " overlaps " << c.data.rows[j][0];
+    }
+  }
+  // The study's y label names an error, not an accuracy.
+  const ParetoChartInput from_study = pareto_input(small_study_for_pareto());
+  EXPECT_EQ(from_study.error_label.rfind("error: max |ΔR(t)|", 0), 0u) << from_study.error_label;
+  EXPECT_FALSE(contains(from_study.title, "accuracy"));
+}
+
+TEST(ChartDefects, EveryModelHasItsOwnStyleAndOnePaletteServesAllKinds) {
+  // 9 nearly identical model curves used to share colours: every registered model now differs from
+  // every other in colour, dash type or marker (and in marker alone for any two).
+  const auto& reg = fitting::registry();
+  std::set<std::tuple<std::string, int, int>> styles;
+  std::set<int> markers;
+  for (const auto& m : reg) {
+    const SeriesStyle s = model_style(m.name);
+    styles.insert({s.color, s.dash_type, s.point_type});
+    markers.insert(s.point_type);
+  }
+  EXPECT_EQ(styles.size(), reg.size());
+  EXPECT_EQ(markers.size(), reg.size());
+  // Verdicts, series and tolerance colours come from the one palette (no red-green pair).
+  const std::set<std::string> palette(std::begin(kSeriesColors), std::end(kSeriesColors));
+  for (const auto& k : verdict_categories()) {
+    EXPECT_TRUE(palette.count(std::string(k.color)) || k.color == kMissingColor) << k.keyword;
+  }
+  EXPECT_NE(std::string(verdict_categories()[1].color), "#1A9850");
+  EXPECT_EQ(viridis_palette(false).rfind("set palette defined (0 '#440154'", 0), 0u);
+}
+
+TEST_F(ResidualInputTest, LegendNamesTheBestModelAndNoPanelIsEmpty) {
+  // Two comparable usable fits on class 0 with AICc -50 (best) and -47.5 (ΔAICc 2.5).
+  fits_.push_back(fit(0, "weibull", "ok", R"({"tau_s": 0.5, "n": 1})"));
+  fits_[0].aicc = -50.0;
+  fits_.back().aicc = -47.5;
+  in_ = residual_input(classes_, fits_, deck_);
+  EXPECT_TRUE(model(panel(in_, 0), "first_order").best);
+  EXPECT_DOUBLE_EQ(model(panel(in_, 0), "weibull").delta_aicc, 2.5);
+  const Chart c = residual_chart(in_);
+  EXPECT_TRUE(contains(c.plot, "title 'first_order: best, ΔAICc 0'"));
+  EXPECT_TRUE(contains(c.plot, "title 'weibull: ΔAICc 2.5'"));
+  EXPECT_TRUE(contains(c.plot, "title 'weibull (poor_fit)'"));  // fit status on the undersize panel
+  // 3 panels in a 2 x 2 layout: the fourth cell holds the shared key instead of staying empty.
+  EXPECT_TRUE(contains(c.plot, "set multiplot layout 2,2"));
+  EXPECT_TRUE(contains(c.plot, "unset border"));
+  EXPECT_EQ(std::count(c.plot.begin(), c.plot.end(), '\n') > 0, true);
+  std::size_t plots = 0;
+  for (std::size_t p = 0; (p = c.plot.find("\nplot ", p)) != std::string::npos; ++p) ++plots;
+  EXPECT_EQ(plots, 4u);  // 3 panels + the key cell
+  // Two panels: no free cell, each panel keeps its own key, no key-only plot.
+  ResidualChartInput two = in_;
+  two.panels.pop_back();
+  const Chart c2 = residual_chart(two);
+  EXPECT_TRUE(contains(c2.plot, "set multiplot layout 1,2"));
+  EXPECT_FALSE(contains(c2.plot, "unset border"));
+  // A curve without samples gets no (empty) panel, only a note.
+  ResidualChartInput empty = in_;
+  empty.panels[1].t_s.clear();
+  empty.panels[1].remaining_fraction.clear();
+  const Chart c3 = residual_chart(empty);
+  EXPECT_TRUE(contains(c3.plot, "set multiplot layout 1,2"));
+  EXPECT_TRUE(contains(c3.notes.back(), "has no samples"));
+}
+
+TEST(ChartDefects, SizeIsTheCallersAndPdfIsRenderedBesidePngAndSvg) {
+  Chart c;
+  c.kind = "pareto";
+  c.stem = "p";
+  c.title = "t";
+  c.data.columns = {"x", "y"};
+  c.data.add_row({"1", "2"});
+  c.data.add_row({"2", "3"});
+  c.plot = "plot 'p.csv' using 'x':'y' with lines notitle\n";
+  c.width_px = 1600;
+  c.height_px = 1000;
+  const std::string gp = gnuplot_script(c, PngTerminal::pngcairo, true);
+  EXPECT_TRUE(contains(gp, "do for [ext in 'png svg pdf']"));
+  EXPECT_TRUE(contains(gp, "pngcairo noenhanced size 1600,1000"));
+  EXPECT_TRUE(contains(gp, "svg noenhanced size 1600,1000"));
+  EXPECT_TRUE(contains(gp, "pdfcairo noenhanced size 16.667in,10.417in"));  // 96 px per inch
+  EXPECT_FALSE(contains(gnuplot_script(c, PngTerminal::pngcairo, false), "pdf"));
+  const GnuplotLocation g = find_gnuplot();
+  if (!g.path) GTEST_SKIP() << "gnuplot not installed: script checked, PDF not rendered";
+  if (!probe_pdf_terminal(*g.path)) GTEST_SKIP() << "this gnuplot has no pdfcairo terminal";
+  std::string tmpl = (std::filesystem::temp_directory_path() / "chart_pdf_XXXXXX").string();
+  ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
+  const ChartFiles f = write_chart(c, tmpl, g);
+  ASSERT_TRUE(f.rendered) << f.message;
+  EXPECT_TRUE(f.has_pdf);
+  std::ifstream in(f.pdf, std::ios::binary);
+  std::string head(5, '\0');
+  in.read(head.data(), 5);
+  EXPECT_EQ(head, "%PDF-");
+  std::filesystem::remove_all(tmpl);
 }
 
 }  // namespace
