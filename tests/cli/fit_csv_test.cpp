@@ -10,7 +10,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
+#include <algorithm>
 #include <sstream>
 #include <string>
 
@@ -199,6 +201,145 @@ TEST_F(FitCsvTest, JointModelWithGeometry) {
     EXPECT_TRUE(f.at("rank").is_null());  // other data than any single curve: not ranked
   }
   EXPECT_EQ(joint, 1);
+}
+
+
+// What an lmfit user looks for in a fit report: R², BIC, χ² and reduced χ², 95 % intervals,
+// the parameter correlation matrix (computed and stored before, not shown), the unit of the RMSE.
+TEST_F(FitCsvTest, ReportHasIntervalsCorrelationsChiSquareBicAndUnits) {
+  const std::string csv = write("batch.csv", weibull_csv());
+  const Result r = run("fit-csv " + csv + " --models first_order,weibull --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.at("units").at("rmse").get<std::string>().find("R [-]") == 0);
+  int checked = 0;
+  for (const auto& f : j.at("fits")) {
+    if (f.at("status") != "ok") continue;
+    SCOPED_TRACE(f.at("model").get<std::string>() + " " + f.at("curve").get<std::string>());
+    const int n = f.at("n_points"), p = f.at("n_params");
+    EXPECT_EQ(f.at("dof"), n - p);
+    // chi2 = SSE = N rmse² (unit weights); reduced = chi2 / (N - p): the same numbers twice.
+    const double rmse = f.at("rmse"), chi2 = f.at("chi2"), red = f.at("reduced_chi2");
+    EXPECT_NEAR(chi2, n * rmse * rmse, 1e-9 * chi2);
+    EXPECT_NEAR(red, chi2 / (n - p), 1e-12 * red);
+    EXPECT_TRUE(f.at("r2").is_number());
+    EXPECT_LE(f.at("r2").get<double>(), 1.0);
+    EXPECT_TRUE(f.at("bic").is_number());
+    // BIC - AICc = k ln N - 2k - 2k(k+1)/(N-k-1) with k = p + 1 (fitting/fit_result.h).
+    const double k = p + 1.0;
+    EXPECT_NEAR(f.at("bic").get<double>() - f.at("aicc").get<double>(),
+                k * std::log(n) - 2 * k - 2 * k * (k + 1) / (n - k - 1), 1e-6);
+    for (const auto& [name, value] : f.at("params").items()) {
+      const auto& ci = f.at("ci95").at(name);
+      const double se = f.at("std_errors").at(name), v = value;
+      // Wald: v -/+ t_{0.975, N-p} se, t ~ 1.968 at N - p ~ 300 (tables: 1.9679 at 300).
+      EXPECT_NEAR(ci[0].get<double>(), v - 1.968 * se, 2e-3 * se);
+      EXPECT_NEAR(ci[1].get<double>(), v + 1.968 * se, 2e-3 * se);
+      for (const auto& [other, rho] : f.at("correlation").at(name).items()) {
+        ASSERT_TRUE(rho.is_number());
+        EXPECT_LE(std::abs(rho.get<double>()), 1.0 + 1e-12);
+        EXPECT_NEAR(rho.get<double>(), f.at("correlation").at(other).at(name).get<double>(), 1e-12);  // symmetric
+        if (other == name) EXPECT_NEAR(rho.get<double>(), 1.0, 1e-12);
+      }
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
+  const Result t = run("fit-csv " + csv + " --models weibull");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  for (const char* part : {"parameters:", "correlations:", "ci95_lo", "reduced_chi2", "bic", "r2", "in units of R [-]"}) {
+    EXPECT_NE(t.out.find(part), std::string::npos) << part;
+  }
+}
+
+// Fits that are not usable (poor_fit) used to tie at the last rank with a blank ΔAICc: now they are
+// ranked after every usable fit of the curve by their AICc, with ΔAICc against the best, and say so.
+TEST_F(FitCsvTest, PoorFitsAreRankedAfterTheUsableOnesByAicc) {
+  const std::string csv = write("batch.csv", weibull_csv());
+  const Result r = run("fit-csv " + csv + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  std::map<std::string, std::vector<nlohmann::json>> by_curve;
+  for (const auto& f : j.at("fits")) by_curve[f.at("curve")].push_back(f);
+  int poor = 0;
+  for (const auto& [curve, fits] : by_curve) {
+    if (curve == "(joint)") continue;
+    int worst_usable = 0;
+    std::vector<std::pair<double, int>> poor_ranks;  // (aicc, rank)
+    for (const auto& f : fits) {
+      if (f.at("rank").is_null()) continue;  // window fit (power_law)
+      const bool usable = f.at("status") == "ok" || f.at("status") == "at_bound" || f.at("status") == "ambiguous";
+      if (usable) worst_usable = std::max(worst_usable, f.at("rank").get<int>());
+      if (!usable && f.at("aicc").is_number()) {
+        poor_ranks.emplace_back(f.at("aicc").get<double>(), f.at("rank").get<int>());
+        EXPECT_TRUE(f.at("delta_aicc").is_number()) << f.dump();
+        EXPECT_GT(f.at("delta_aicc").get<double>(), 0.0);
+        EXPECT_NE(f.at("rank_note").get<std::string>().find("ranked after the"), std::string::npos);
+      }
+    }
+    std::sort(poor_ranks.begin(), poor_ranks.end());
+    for (std::size_t i = 0; i < poor_ranks.size(); ++i) {
+      EXPECT_GT(poor_ranks[i].second, worst_usable) << curve;
+      if (i) EXPECT_GT(poor_ranks[i].second, poor_ranks[i - 1].second) << curve << ": no tie";
+    }
+    poor += static_cast<int>(poor_ranks.size());
+  }
+  EXPECT_GE(poor, 2) << "the Weibull data should give some poor fits (first_order, ...)";
+}
+
+// Coverage in simulation of the 95 % Wald interval: 200 independent curves R = exp(-k t), k = 0.8/s,
+// 21 samples on [0, 5] s, i.i.d. Gaussian noise sd 0.01 (seeded), each fitted with first_order.
+// The fraction of intervals holding k = 0.8 is 0.95 for a calibrated method; with 200 curves its
+// binomial sd is 0.015, so [0.90, 0.99] (-3.2 / +2.6 sd) fails a miscalibrated interval (e.g.
+// normal instead of t quantile with dof 20 would still pass: t_0.975,20 = 2.086 vs 1.960, coverage
+// ~0.94; an interval from the SE without the s² rescaling, or 1 SE wide, fails).
+TEST_F(FitCsvTest, NinetyFivePercentIntervalsCoverTheTrueParameter) {
+  std::mt19937_64 rng(20261217);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  const int n_curves = 200;
+  std::ostringstream s;
+  s.precision(12);
+  s << "t_s";
+  for (int c = 0; c < n_curves; ++c) s << ",c" << c;
+  s << "\n";
+  for (int i = 0; i <= 20; ++i) {
+    const double t = 0.25 * i;
+    s << t;
+    for (int c = 0; c < n_curves; ++c) s << "," << std::max(0.0, std::exp(-0.8 * t) + (i ? noise(rng) : 0.0));
+    s << "\n";
+  }
+  const std::string csv = write("many.csv", s.str());
+  const Result r = run("fit-csv " + csv + " --models first_order --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  int covered = 0, n = 0;
+  for (const auto& f : j.at("fits")) {
+    if (f.at("curve").get<std::string>().rfind("c", 0) != 0) continue;  // the summed undersize
+    ASSERT_EQ(f.at("status"), "ok") << f.dump();
+    const auto& ci = f.at("ci95").at("k_per_s");
+    covered += ci[0].get<double>() <= 0.8 && 0.8 <= ci[1].get<double>();
+    ++n;
+  }
+  ASSERT_EQ(n, n_curves);
+  const double coverage = static_cast<double>(covered) / n;
+  EXPECT_GE(coverage, 0.90);
+  EXPECT_LE(coverage, 0.99);
+}
+
+TEST_F(FitCsvTest, ChartOfTheMeasuredCurvesWithEveryFit) {
+  const std::string csv = write("batch.csv", weibull_csv());
+  const Result r = run("fit-csv " + csv + " --models first_order,weibull --chart " + dir_ + "/charts --size 1200x900");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string data = slurp(dir_ + "/charts/fit_batch.csv");
+  ASSERT_FALSE(data.empty()) << r.err;
+  EXPECT_EQ(data.rfind("scope,curve,series,model,fit_status,t_s,remaining_fraction\n", 0), 0u);
+  EXPECT_NE(data.find(",column fines,data,"), std::string::npos);
+  EXPECT_NE(data.find(",model,weibull,ok,"), std::string::npos);
+  const std::string gp = slurp(dir_ + "/charts/fit_batch.gp");
+  EXPECT_NE(gp.find("size 1200,900"), std::string::npos);
+  EXPECT_NE(gp.find("title 'measured'"), std::string::npos);
+  EXPECT_NE(gp.find("weibull: best, ΔAICc 0"), std::string::npos);  // the generating model wins
+  EXPECT_EQ(run("fit-csv " + csv + " --chart " + dir_ + "/c2 --size 12x9").exit_code, 1);  // size out of range
 }
 
 }  // namespace
