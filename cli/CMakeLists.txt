@@ -3,6 +3,7 @@ add_executable(sievebench
   commands.cpp
   progress.cpp
   run_output.cpp
+  vtk_output.cpp
   scene_file.cpp
   cmd_scene.cpp
   cmd_simulate.cpp
@@ -28,6 +29,7 @@ add_executable(sievebench
   ranking_output.cpp
   cmd_bench.cpp
   cmd_chart.cpp
+  cmd_report.cpp
   cmd_predict.cpp
   stop_signals.cpp
   status_output.cpp

@@ -12,6 +12,7 @@
 #include "cli/command.h"
 #include "cli/progress.h"
 #include "cli/run_output.h"
+#include "cli/vtk_output.h"
 #include "cli/scene_file.h"
 #include "jobs/io/atomic_file.h"
 #include "jobs/analysis/auto_resolution.h"
@@ -24,6 +25,7 @@ Action setup_simulate(CLI::App& app) {
     std::string scene;
     std::string out;
     std::string vtk;
+    std::string vtk_format = "vtp";
     std::string db = "sievebench.db";
     bool quiet = false;
   };
@@ -32,7 +34,14 @@ Action setup_simulate(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   app.add_option("--out", o->out, "write the residual curve (every output interval) as CSV (a file, FIFO or -)");
-  app.add_option("--vtk", o->vtk, "write a VTK particle snapshot per output interval into DIR");
+  app.add_option("--vtk", o->vtk,
+                 "write ParaView files into DIR: per output interval the particles and the deck, a series file and "
+                 "the passage events (cli/vtk_output.h)");
+  app.add_option("--vtk-format", o->vtk_format,
+                 "vtp: binary XML PolyData frame_*.vtp + deck_*.vtp + frames.pvd + passages.vtp; legacy: ASCII "
+                 "frame_*.vtk (particles only) + frames.vtk.series")
+      ->check(CLI::IsMember({"vtp", "legacy"}))
+      ->default_str("vtp");
   app.add_flag("--quiet", o->quiet, "no progress line");
   app.add_option("--db", o->db, "database holding the study named by /run/resolution/study (read-only)")
       ->default_str("./sievebench.db");
@@ -48,9 +57,18 @@ Action setup_simulate(CLI::App& app) {
       return true;
     };
     std::vector<std::pair<double, std::string>> frames;
+    std::vector<VtpFrameFiles> vtp_frames;
+    PassageTracker passages;
+    const bool legacy = o->vtk_format == "legacy";
     if (!o->vtk.empty()) {
       std::filesystem::create_directories(o->vtk);
-      hooks.on_frame = [&o, &frames](const solver::Frame& frame) {
+      hooks.on_frame = [&o, &frames, &vtp_frames, &passages, &scene, legacy](const solver::Frame& frame) {
+        if (!legacy) {
+          vtp_frames.push_back(write_vtp_frame(o->vtk, static_cast<int>(frames.size()), scene.deck, scene.motion, frame));
+          passages.observe(frame);
+          frames.emplace_back(frame.t_s, vtp_frames.back().particles);
+          return;
+        }
         std::ostringstream name;
         name << "frame_" << std::setw(6) << std::setfill('0') << frames.size() << ".vtk";
         write_vtk_frame(frame, std::filesystem::path(o->vtk) / name.str());
@@ -65,7 +83,11 @@ Action setup_simulate(CLI::App& app) {
     }
     const solver::RunResult result = solver::run(scene, hooks);
     progress.finish();
-    if (!frames.empty()) write_series_index(o->vtk, frames);
+    if (!frames.empty() && legacy) write_series_index(o->vtk, frames);
+    if (!o->vtk.empty() && !legacy) {
+      write_pvd(o->vtk, vtp_frames);
+      jobs::write_file_atomic(std::filesystem::path(o->vtk) / "passages.vtp", passages.vtp(result.passages));
+    }
     if (!o->out.empty()) {
       jobs::write_file_atomic(o->out, [&result](std::ostream& csv) { write_residual_csv(result, csv); },
                               jobs::SpecialTargets::stream);
@@ -73,7 +95,10 @@ Action setup_simulate(CLI::App& app) {
     std::cout << "scene " << scene.name << " (seed " << scene.run.seed << ")\n";
     print_run_summary(result, std::cout);
     if (!o->out.empty()) std::cout << "residual curve written to " << o->out << "\n";
-    if (!frames.empty()) std::cout << frames.size() << " VTK frames written to " << o->vtk << "\n";
+    if (!frames.empty()) {
+      std::cout << frames.size() << " VTK frames written to " << o->vtk
+                << (legacy ? " (legacy ASCII, frames.vtk.series)\n" : " (frames.pvd; passage events in passages.vtp)\n");
+    }
     return result.stop_reason == solver::StopReason::completed ? kExitOk : kExitFailure;
   };
 }
