@@ -25,6 +25,7 @@ Action setup_bench(CLI::App&);
 Action setup_chart(CLI::App&);
 Action setup_check(CLI::App&);
 Action setup_predict(CLI::App&);
+Action setup_report(CLI::App&);
 
 // The one table of subcommands (name, one-line summary, option set-up).
 const std::vector<Command>& commands() {
@@ -52,6 +53,7 @@ const std::vector<Command>& commands() {
       {"bench", "gauge-scene benchmark (g1, g2): timings and residual fractions", &setup_bench},
       {"predict", "residual curves at an untested operating point from surfaces over a sweep; --validate", &setup_predict},
       {"chart", "charts as PNG + SVG (gnuplot) with their data as CSV: residual, ranking, pareto, stability, response, predict", &setup_chart},
+      {"report", "a self-contained HTML report of a sweep (or every sweep): status, benchmark, charts, runs", &setup_report},
   };
   return table;
 }

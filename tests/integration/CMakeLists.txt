@@ -11,3 +11,7 @@ foreach(stem service_test submit_input_test chart_test study_test fuzz_input_tes
              predict_test file_safety_test)
   integration_test(${stem})
 endforeach()
+
+# The report test runs tests/integration/report_browser_check.py (headless chromium, when installed).
+integration_test(report_test)
+target_compile_definitions(integration_report_test PRIVATE SIEVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
