@@ -889,7 +889,7 @@ TEST(ChartDefects, SizeIsTheCallersAndPdfIsRenderedBesidePngAndSvg) {
   EXPECT_TRUE(contains(gp, "pngcairo noenhanced size 1600,1000"));
   EXPECT_TRUE(contains(gp, "svg noenhanced size 1600,1000"));
   EXPECT_TRUE(contains(gp, "pdfcairo noenhanced size 16.667in,10.417in"));  // 96 px per inch
-  EXPECT_FALSE(contains(gnuplot_script(c, PngTerminal::pngcairo, false), "pdf"));
+  EXPECT_TRUE(contains(gnuplot_script(c, PngTerminal::pngcairo, false), "do for [ext in 'png svg'] {"));
   const GnuplotLocation g = find_gnuplot();
   if (!g.path) GTEST_SKIP() << "gnuplot not installed: script checked, PDF not rendered";
   if (!probe_pdf_terminal(*g.path)) GTEST_SKIP() << "this gnuplot has no pdfcairo terminal";
