@@ -23,12 +23,17 @@
 #include "db/records.h"
 #include "fitting/curve.h"
 #include "fitting/model_registry.h"
+#include "jobs/analysis/stored_fit.h"
 #include "jobs/charts/chart.h"
 
 namespace sievebench::jobs {
 
 inline constexpr int kResidualGridPoints = 201;
 inline constexpr double kPowerLawWindowMaxPassed = 0.3;  // fitting/models/power_law.h kWindowMaxPassed
+
+// In: models whose delta_aicc holds their AICc (finite only for usable, AICc-comparable fits). Out:
+// delta_aicc = AICc - the panel's lowest, best = the lowest (ties: all of them).
+void mark_best_by_aicc(ResidualPanel& panel);
 
 // Pure: the panels of one run. Fits of unknown models are noted and skipped.
 ResidualChartInput residual_input(const std::vector<db::ResidualCurve>& classes, const std::vector<db::FitRecord>& fits,

@@ -21,3 +21,6 @@ add_test(NAME integration_readme_examples_test
                  ${PROJECT_SOURCE_DIR}/README.md)
 set_tests_properties(integration_readme_examples_selftest PROPERTIES LABELS integration TIMEOUT 60)
 set_tests_properties(integration_readme_examples_test PROPERTIES LABELS integration TIMEOUT 1800)
+# The report test runs tests/integration/report_browser_check.py (headless chromium, when installed).
+integration_test(report_test)
+target_compile_definitions(integration_report_test PRIVATE SIEVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
