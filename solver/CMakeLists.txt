@@ -14,6 +14,8 @@ add_library(sievebench_solver STATIC
   shape/shape_properties.cpp
   shape/sieve_size.cpp
   simulation.cpp
+  size_distribution.cpp
+  saved_state.cpp
   time_step.cpp
   validate.cpp
 )

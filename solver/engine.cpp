@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "solver/integrate/dispatch.h"
 #include "solver/shape/shape_properties.h"
+#include "solver/size_distribution.h"
 #include "solver/time_step.h"
 
 namespace sievebench::solver {
@@ -24,9 +26,11 @@ std::string fmt(double v) {
 double default_skin(const Scene& scene) {
   double d_min = scene.particles.classes.empty() ? 0.0 : scene.particles.classes.front().diameter_m;
   for (const auto& c : scene.particles.classes) {
+    // Polydisperse classes: their smallest particle (min_m), members scaled alike.
     const double d = std::holds_alternative<SphereShape>(c.shape)
-                         ? c.diameter_m
-                         : shape_properties(c.shape, c.diameter_m, scene.particles.density_kg_m3).min_member_diameter_m;
+                         ? min_diameter(c)
+                         : shape_properties(c.shape, c.diameter_m, scene.particles.density_kg_m3).min_member_diameter_m *
+                               (min_diameter(c) / c.diameter_m);
     d_min = std::min(d_min, d);
   }
   return 0.25 * d_min;
@@ -69,10 +73,19 @@ Engine::Engine(const Scene& scene, const std::vector<PlacedParticle>& particles)
     props.push_back(shape_properties(classes[k].shape, classes[k].diameter_m, scene.particles.density_kg_m3));
     if (!props.back().sphere) bodies_.offsets[k] = props.back().offset_m;
   }
+  // Polydisperse classes: every particle has its own diameter d_p; a clump is the class shape scaled
+  // by s = d_p / diameter_m (offsets and radii ~ s, mass ~ s^3, inertia ~ s^5).
   for (const auto& p : particles) {
     if (!props[p.size_class].sphere) continue;
-    const double d = classes[p.size_class].diameter_m;
-    state_.add(p.id, p.size_class, 0.5 * d, material_.class_mass_kg[p.size_class], Vec3(p.x_m, p.y_m, p.z_m));
+    const SizeClass& c = classes[p.size_class];
+    if (c.distribution) {
+      state_.add(p.id, p.size_class, 0.5 * p.diameter_m, sphere_mass(p.diameter_m, scene.particles.density_kg_m3),
+                 Vec3(p.x_m, p.y_m, p.z_m));
+    } else {
+      state_.add(p.id, p.size_class, 0.5 * c.diameter_m, material_.class_mass_kg[p.size_class], Vec3(p.x_m, p.y_m, p.z_m));
+    }
+    state_.v.back() = Vec3(p.vx_m_s, p.vy_m_s, p.vz_m_s);
+    state_.omega.back() = Vec3(p.wx_rad_s, p.wy_rad_s, p.wz_rad_s);
     z_top = std::max(z_top, p.z_m);
   }
   n_free_ = state_.size();
@@ -80,14 +93,26 @@ Engine::Engine(const Scene& scene, const std::vector<PlacedParticle>& particles)
     const ShapeProperties& sp = props[p.size_class];
     if (sp.sphere) continue;
     const int b = bodies_.size();
-    const double mass = material_.class_mass_kg[p.size_class];
+    const bool scaled = classes[p.size_class].distribution.has_value();
+    const double s = scaled ? p.diameter_m / classes[p.size_class].diameter_m : 1.0;
+    const double mass = material_.class_mass_kg[p.size_class] * (s * s * s);
+    int shape = p.size_class;
+    if (scaled) {
+      shape = static_cast<int>(bodies_.offsets.size());
+      bodies_.offsets.emplace_back();
+      for (const Vec3& o : sp.offset_m) bodies_.offsets.back().push_back(s * o);
+    }
     const Vec3 centre(p.x_m, p.y_m, p.z_m);
-    bodies_.add(p.id, p.size_class, p.size_class, state_.size(), mass, sp.principal_inertia_kg_m2, sp.bounding_radius_m,
-                centre, Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz), sp.rotor);
+    body_diameter_[p.id] = scaled ? p.diameter_m : classes[p.size_class].diameter_m;
+    bodies_.add(p.id, p.size_class, shape, state_.size(), mass, sp.principal_inertia_kg_m2 * (s * s * s * s * s),
+                s * sp.bounding_radius_m, centre, Eigen::Quaterniond(p.qw, p.qx, p.qy, p.qz), sp.rotor);
+    bodies_.v[b] = Vec3(p.vx_m_s, p.vy_m_s, p.vz_m_s);
+    if (p.wx_rad_s != 0.0 || p.wy_rad_s != 0.0 || p.wz_rad_s != 0.0) bodies_.set_omega(b, Vec3(p.wx_rad_s, p.wy_rad_s, p.wz_rad_s));
     const Eigen::Matrix3d rot = bodies_.q[b].toRotationMatrix();
-    for (size_t k = 0; k < sp.offset_m.size(); ++k)
-      state_.add_member(p.id, p.size_class, b, sp.radius_m[k], mass, centre + rot * sp.offset_m[k]);
-    z_top = std::max(z_top, p.z_m + sp.bounding_radius_m);
+    const std::vector<Vec3>& offsets = bodies_.offsets[static_cast<size_t>(shape)];
+    for (size_t k = 0; k < offsets.size(); ++k)
+      state_.add_member(p.id, p.size_class, b, s * sp.radius_m[k], mass, centre + rot * offsets[k]);
+    z_top = std::max(z_top, p.z_m + s * sp.bounding_radius_m);
   }
   const double h = z_top + scene.deck.side_wall_height_m + depth_;
   speed_base_ = peak_deck_speed(motion_) + std::sqrt(2.0 * g * h);
@@ -150,6 +175,120 @@ void Engine::prepare() {
   speed_limit_ = kSpeedLimitFactor * (speed_base_ + v_max);
   rebuild();
   forces();
+  std::visit([&](auto& integ) { scheme_start(integ, state_, n_free_, bodies_, dt_); }, integrator_);
+}
+
+namespace {
+Triple triple(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+Vec3 vec(const Triple& t) { return Vec3(t[0], t[1], t[2]); }
+}  // namespace
+
+SavedState Engine::save_state(SavedPhase phase, std::int64_t step) const {
+  SavedState s;
+  s.phase = phase;
+  s.step = step;
+  s.t_s = t_;
+  s.dt_s = dt_;
+  s.speed_limit_m_s = speed_limit_;
+  s.max_overlap_ratio = max_overlap_ratio_;
+  s.free_spheres = n_free_;
+  for (int i = 0; i < state_.size(); ++i) {
+    SavedSphere p;
+    p.id = state_.id[i];
+    p.size_class = state_.size_class[i];
+    p.body = state_.body[i];
+    p.radius_m = state_.radius[i];
+    p.x = triple(state_.x[i]);
+    p.v = triple(state_.v[i]);
+    p.omega = triple(state_.omega[i]);
+    p.force = triple(state_.force[i]);
+    p.torque = triple(state_.torque[i]);
+    p.x_build = triple(state_.x_build[i]);
+    p.on_deck = state_.on_deck[i];
+    p.deck_onsets = state_.deck_onsets[i];
+    const WallSlots& w = state_.walls[i];
+    for (int k = 0; k < w.n; ++k) p.walls.push_back({w.feature[k], triple(w.history[k])});
+    s.spheres.push_back(std::move(p));
+  }
+  for (int k = 0; k < bodies_.size(); ++k) {
+    SavedBody b;
+    b.id = bodies_.id[k];
+    b.size_class = bodies_.size_class[k];
+    b.diameter_m = body_diameter_.at(b.id);
+    b.x = triple(bodies_.x[k]);
+    b.v = triple(bodies_.v[k]);
+    b.angular_momentum = triple(bodies_.L[k]);
+    b.omega = triple(bodies_.omega[k]);
+    b.force = triple(bodies_.force[k]);
+    b.torque = triple(bodies_.torque[k]);
+    b.q = {bodies_.q[k].w(), bodies_.q[k].x(), bodies_.q[k].y(), bodies_.q[k].z()};
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) b.rot[static_cast<size_t>(3 * r + c)] = bodies_.rot[k](r, c);
+    b.on_deck = bodies_.on_deck[k];
+    b.deck_onsets = bodies_.deck_onsets[k];
+    s.bodies.push_back(b);
+  }
+  for (const PairEntry& e : neighbors_.pairs())
+    if (e.touching || !e.history.isZero(0.0)) s.pairs.push_back({e.i, e.j, triple(e.history)});
+  return s;
+}
+
+void Engine::restore_state(const SavedState& saved) {
+  const int n = state_.size(), nb = bodies_.size();
+  if (static_cast<int>(saved.spheres.size()) != n || static_cast<int>(saved.bodies.size()) != nb ||
+      saved.free_spheres != n_free_)
+    throw std::invalid_argument("saved state: sphere or body count does not match the scene's particles");
+  for (int i = 0; i < n; ++i) {
+    const SavedSphere& p = saved.spheres[static_cast<size_t>(i)];
+    if (p.id != state_.id[i] || p.body != state_.body[i] || p.size_class != state_.size_class[i])
+      throw std::invalid_argument("saved state: sphere " + std::to_string(i + 1) + " does not match the scene's layout");
+    state_.x[i] = vec(p.x);
+    state_.v[i] = vec(p.v);
+    state_.omega[i] = vec(p.omega);
+    state_.force[i] = vec(p.force);
+    state_.torque[i] = vec(p.torque);
+    state_.x_build[i] = vec(p.x_build);
+    state_.on_deck[i] = static_cast<std::uint8_t>(p.on_deck);
+    state_.deck_onsets[i] = p.deck_onsets;
+    WallSlots& w = state_.walls[i];
+    w.n = std::min(kMaxWallSlots, static_cast<int>(p.walls.size()));
+    for (int k = 0; k < w.n; ++k) {
+      w.feature[k] = p.walls[static_cast<size_t>(k)].feature;
+      w.history[k] = vec(p.walls[static_cast<size_t>(k)].history);
+    }
+  }
+  for (int k = 0; k < nb; ++k) {
+    const SavedBody& b = saved.bodies[static_cast<size_t>(k)];
+    bodies_.x[k] = vec(b.x);
+    bodies_.v[k] = vec(b.v);
+    bodies_.L[k] = vec(b.angular_momentum);
+    bodies_.omega[k] = vec(b.omega);
+    bodies_.force[k] = vec(b.force);
+    bodies_.torque[k] = vec(b.torque);
+    bodies_.q[k] = Eigen::Quaterniond(b.q[0], b.q[1], b.q[2], b.q[3]);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) bodies_.rot[k](r, c) = b.rot[static_cast<size_t>(3 * r + c)];
+    bodies_.on_deck[k] = static_cast<std::uint8_t>(b.on_deck);
+    bodies_.deck_onsets[k] = b.deck_onsets;
+  }
+  // Neighbour list of the saved build positions, then the springs of the touching pairs.
+  const std::vector<Vec3> x = state_.x;
+  state_.x = state_.x_build;
+  rebuild();
+  state_.x = x;
+  auto& pairs = neighbors_.pairs();
+  size_t at = 0;
+  for (const SavedPair& sp : saved.pairs) {
+    while (at < pairs.size() && (pairs[at].i < sp.i || (pairs[at].i == sp.i && pairs[at].j < sp.j))) ++at;
+    if (at == pairs.size() || pairs[at].i != sp.i || pairs[at].j != sp.j)
+      throw std::invalid_argument("saved state: contact pair " + std::to_string(sp.i + 1) + "-" + std::to_string(sp.j + 1) +
+                                  " is not within the neighbour skin of its build positions");
+    pairs[at].touching = 1;
+    pairs[at].history = vec(sp.history);
+  }
+  t_ = saved.t_s;
+  speed_limit_ = saved.speed_limit_m_s;
+  max_overlap_ratio_ = saved.max_overlap_ratio;
   std::visit([&](auto& integ) { scheme_start(integ, state_, n_free_, bodies_, dt_); }, integrator_);
 }
 

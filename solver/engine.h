@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "solver/bodies.h"
@@ -92,6 +93,16 @@ class Engine {
   // Advances one time step. Particles removed in this step are in removed_last_step().
   void step();
 
+  // Saved beds (scene.h SavedState). save_state: everything the next step reads, at the end of the
+  // current step. restore_state replaces prepare() for an engine built from
+  // saved_state_particles(s) of the same scene classes: it copies the arrays back, rebuilds the
+  // neighbour list from the saved build positions (pairs are sorted by (i, j), so the list equals the
+  // saved run's) and reattaches the tangential springs, so that stepping on is bitwise identical for
+  // the memoryless schemes (velocity_verlet, forward_euler, symplectic_euler; the others restart
+  // their memory, as after prepare()). Throws std::invalid_argument if the layout does not match.
+  SavedState save_state(SavedPhase phase, std::int64_t step) const;
+  void restore_state(const SavedState& saved);
+
   const std::vector<RemovedParticle>& removed_last_step() const { return removed_; }
   const std::optional<Instability>& instability() const { return instability_; }
 
@@ -146,6 +157,7 @@ class Engine {
   std::vector<RemovedParticle> removed_;
   std::vector<int> old_to_new_;
   std::optional<Instability> instability_;
+  std::unordered_map<int, double> body_diameter_;  // clump id -> its sieve diameter (for save_state)
 };
 
 // Default Verlet skin when the scene gives none: 0.25 of the smallest sphere or member diameter (G1: 0.75 mm; CPU

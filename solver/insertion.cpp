@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -9,6 +10,8 @@
 #include "solver/material.h"
 #include "solver/shape/shape_properties.h"
 #include "solver/simulation.h"
+#include "solver/saved_state.h"
+#include "solver/size_distribution.h"
 #include "solver/types.h"
 
 namespace sievebench::solver {
@@ -21,11 +24,16 @@ std::vector<int> class_counts(const Scene& scene) {
       if (p.size_class >= 0 && p.size_class < static_cast<int>(counts.size())) ++counts[p.size_class];
     return counts;
   }
+  if (const auto* sp = std::get_if<StatePacking>(&scene.particles.packing)) {
+    for (const auto& p : saved_state_particles(sp->state))
+      if (p.size_class >= 0 && p.size_class < static_cast<int>(counts.size())) ++counts[p.size_class];
+    return counts;
+  }
   for (size_t k = 0; k < classes.size(); ++k) {
     if (classes[k].count) {
       counts[k] = *classes[k].count;
     } else {
-      const double m = particle_mass(classes[k], scene.particles.density_kg_m3);
+      const double m = mean_particle_mass(classes[k], scene.particles.density_kg_m3);
       counts[k] = static_cast<int>(std::llround(classes[k].mass_fraction.value_or(0.0) *
                                                 scene.particles.total_mass_kg.value_or(0.0) / m));
     }
@@ -96,6 +104,7 @@ Eigen::Quaterniond random_orientation(std::mt19937_64& rng) {
 
 std::vector<PlacedParticle> initial_particles(const Scene& scene) {
   if (const auto* ip = std::get_if<ImportedPacking>(&scene.particles.packing)) return ip->particles;
+  if (const auto* sp = std::get_if<StatePacking>(&scene.particles.packing)) return saved_state_particles(sp->state);
   const auto& rp = std::get<RandomPacking>(scene.particles.packing);
   const auto& classes = scene.particles.classes;
   const std::vector<int> counts = class_counts(scene);
@@ -105,9 +114,10 @@ std::vector<PlacedParticle> initial_particles(const Scene& scene) {
                    [&](int a, int b) { return classes[a].diameter_m > classes[b].diameter_m; });
   std::vector<ShapeProperties> props;
   for (const auto& c : classes) props.push_back(shape_properties(c.shape, c.diameter_m, scene.particles.density_kg_m3));
+  // Cells fit the largest sphere or member: polydisperse classes scale to max_m.
   double cell = 0.0;
-  for (const auto& p : props)
-    for (const double r : p.radius_m) cell = std::max(cell, 2.0 * r);
+  for (size_t k = 0; k < classes.size(); ++k)
+    for (const double r : props[k].radius_m) cell = std::max(cell, 2.0 * r * (max_diameter(classes[k]) / classes[k].diameter_m));
   const double gap = rp.min_gap_m;
   const double z_max = rp.z_max_m.value_or(scene.deck.side_wall_height_m);
   const double hl = 0.5 * scene.deck.length_m, hw = 0.5 * scene.deck.width_m;
@@ -117,9 +127,16 @@ std::vector<PlacedParticle> initial_particles(const Scene& scene) {
   int next_id = 1;
   std::vector<Vec3> members;
   for (const int k : order) {
-    const double d = classes[k].diameter_m, r = 0.5 * d;
+    // Polydisperse: diameters from the class's own stream, placed largest first.
+    std::vector<double> diameters;
+    if (classes[k].distribution) {
+      diameters = sample_diameters(*classes[k].distribution, counts[k], diameter_stream_seed(scene.run.seed, k));
+      std::sort(diameters.begin(), diameters.end(), std::greater<>());
+    }
     const ShapeProperties& sp = props[k];
     for (int n = 0; n < counts[k]; ++n) {
+      const double d = diameters.empty() ? classes[k].diameter_m : diameters[static_cast<size_t>(n)], r = 0.5 * d;
+      const double s = d / classes[k].diameter_m;  // clump scale (1 when monodisperse)
       bool ok = false;
       for (int attempt = 0; attempt < rp.max_attempts_per_particle && !ok; ++attempt) {
         if (sp.sphere) {
@@ -140,9 +157,9 @@ std::vector<PlacedParticle> initial_particles(const Scene& scene) {
         Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
         members.clear();
         for (size_t m = 0; m < sp.offset_m.size(); ++m) {
-          members.push_back(rot * sp.offset_m[m]);
-          lo = lo.cwiseMin(members.back() - Vec3::Constant(sp.radius_m[m]));
-          hi = hi.cwiseMax(members.back() + Vec3::Constant(sp.radius_m[m]));
+          members.push_back(rot * (s * sp.offset_m[m]));
+          lo = lo.cwiseMin(members.back() - Vec3::Constant(s * sp.radius_m[m]));
+          hi = hi.cwiseMax(members.back() + Vec3::Constant(s * sp.radius_m[m]));
         }
         const Vec3 box_lo(-hl + gap - lo.x(), -hw + gap - lo.y(), rp.z_min_m - lo.z());
         const Vec3 box_hi(hl - gap - hi.x(), hw - gap - hi.y(), z_max - hi.z());
@@ -151,9 +168,9 @@ std::vector<PlacedParticle> initial_particles(const Scene& scene) {
                      box_lo.y() + (box_hi.y() - box_lo.y()) * unit_uniform(rng()),
                      box_lo.z() + (box_hi.z() - box_lo.z()) * unit_uniform(rng()));
         bool clear = true;
-        for (size_t m = 0; m < members.size() && clear; ++m) clear = grid.free(c + members[m], sp.radius_m[m], gap);
+        for (size_t m = 0; m < members.size() && clear; ++m) clear = grid.free(c + members[m], s * sp.radius_m[m], gap);
         if (!clear) continue;
-        for (size_t m = 0; m < members.size(); ++m) grid.insert(c + members[m], sp.radius_m[m]);
+        for (size_t m = 0; m < members.size(); ++m) grid.insert(c + members[m], s * sp.radius_m[m]);
         placed.push_back({next_id++, k, d, c.x(), c.y(), c.z(), q.w(), q.x(), q.y(), q.z()});
         ok = true;
       }

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "solver/shape/shape_properties.h"
+#include "solver/size_distribution.h"
 
 namespace sievebench::solver {
 
@@ -76,7 +77,17 @@ MaterialTable derive_material(const Scene& scene) {
     }
   }
   if (t.n_classes == 0) return t;
-  const double m_min = *std::min_element(t.class_mass_kg.begin(), t.class_mass_kg.end());
+  // Lightest particle of each class: polydisperse classes scale their reference mass by
+  // (min_m / diameter_m)^3, and so does the smallest member (the time step follows it).
+  std::vector<double> lightest = t.class_mass_kg;
+  for (int i = 0; i < t.n_classes; ++i) {
+    const SizeClass& c = classes[static_cast<size_t>(i)];
+    if (!c.distribution) continue;
+    const double s3 = std::pow(c.distribution->min_m / c.diameter_m, 3);
+    lightest[static_cast<size_t>(i)] *= s3;
+    t.member_mass_kg[static_cast<size_t>(i)] *= s3;
+  }
+  const double m_min = *std::min_element(lightest.begin(), lightest.end());
   const double inf = std::numeric_limits<double>::infinity();
   const double k_pp = derive_stiffness(scene.material.particle_particle, effective_mass(m_min, m_min));
   const double k_pw = derive_stiffness(scene.material.particle_wall, m_min);

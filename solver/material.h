@@ -52,8 +52,12 @@ struct PairParams {
 // the member spheres.
 struct MaterialTable {
   int n_classes = 0;
-  std::vector<double> class_mass_kg;         // mass of one particle (clump: the whole body)
-  std::vector<double> member_mass_kg;        // clumps: mass of the smallest member sphere alone; spheres: = class mass
+  // mass of one particle (clump: the whole body); polydisperse classes: at the reference diameter_m,
+  // whose pair parameters (k_n, gamma_n) every particle of the class uses
+  std::vector<double> class_mass_kg;
+  // clumps: mass of the smallest member sphere alone; spheres: = class mass; polydisperse classes:
+  // of the smallest particle (min_m), so that min_contact_time_s covers it
+  std::vector<double> member_mass_kg;
   std::vector<PairParams> particle_particle;  // [ci * n_classes + cj], symmetric
   std::vector<PairParams> particle_wall;      // [ci]
   // Over every pair kind the scene can form and, for clumps, over pairs of their smallest member

@@ -14,6 +14,21 @@ namespace sievebench::solver {
 namespace {
 
 constexpr std::array<std::string_view, 6> kColumns{"id", "type", "d_m", "x_m", "y_m", "z_m"};
+// Optional column groups after the six required ones, each complete and in this order within the group.
+struct Group {
+  std::array<std::string_view, 4> names;
+  int size;
+  std::array<double PlacedParticle::*, 4> fields;
+};
+constexpr Group kGroups[] = {
+    {{"qw", "qx", "qy", "qz"}, 4, {&PlacedParticle::qw, &PlacedParticle::qx, &PlacedParticle::qy, &PlacedParticle::qz}},
+    {{"vx_m_s", "vy_m_s", "vz_m_s", ""}, 3, {&PlacedParticle::vx_m_s, &PlacedParticle::vy_m_s, &PlacedParticle::vz_m_s, nullptr}},
+    {{"wx_rad_s", "wy_rad_s", "wz_rad_s", ""}, 3,
+     {&PlacedParticle::wx_rad_s, &PlacedParticle::wy_rad_s, &PlacedParticle::wz_rad_s, nullptr}},
+};
+constexpr const char* kHeaderHelp =
+    "expected the header 'id,type,d_m,x_m,y_m,z_m' optionally followed by the groups 'qw,qx,qy,qz', "
+    "'vx_m_s,vy_m_s,vz_m_s', 'wx_rad_s,wy_rad_s,wz_rad_s'";
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
@@ -67,22 +82,40 @@ ImportedPacking read_packing_csv(std::istream& in, const std::string& source_nam
   int line_no = 0;
   bool header_seen = false;
   std::set<long long> ids;
+  std::vector<std::string_view> names;          // column names of the header
+  std::vector<double PlacedParticle::*> extra;  // fields of the optional columns, in column order
   while (std::getline(in, raw)) {
     ++line_no;
     const std::string_view line = trim(raw);
     if (line.empty()) continue;
     const auto fields = split(line);
     if (!header_seen) {
-      bool ok = fields.size() == kColumns.size();
+      bool ok = fields.size() >= kColumns.size();
       for (size_t k = 0; ok && k < kColumns.size(); ++k) ok = fields[k] == kColumns[k];
-      if (!ok) fail(source_name, line_no, "", "expected the header 'id,type,d_m,x_m,y_m,z_m'");
+      size_t at = kColumns.size();
+      bool used[std::size(kGroups)] = {};
+      while (ok && at < fields.size()) {
+        ok = false;
+        for (size_t g = 0; g < std::size(kGroups) && !ok; ++g) {
+          const Group& group = kGroups[g];
+          if (used[g] || fields[at] != group.names[0] || at + static_cast<size_t>(group.size) > fields.size()) continue;
+          bool match = true;
+          for (int m = 1; m < group.size && match; ++m) match = fields[at + static_cast<size_t>(m)] == group.names[static_cast<size_t>(m)];
+          if (!match) continue;
+          for (int m = 0; m < group.size; ++m) extra.push_back(group.fields[static_cast<size_t>(m)]);
+          at += static_cast<size_t>(group.size);
+          used[g] = ok = true;
+        }
+      }
+      if (!ok) fail(source_name, line_no, "", kHeaderHelp);
+      names.assign(fields.begin(), fields.end());
       header_seen = true;
       continue;
     }
-    if (fields.size() != kColumns.size()) {
+    if (fields.size() != names.size()) {
       std::ostringstream os;
-      os << "expected 6 columns, got " << fields.size();
-      fail(source_name, line_no, fields.size() > kColumns.size() ? "z_m" : kColumns[fields.size()], os.str());
+      os << "expected " << names.size() << " columns, got " << fields.size();
+      fail(source_name, line_no, fields.size() > names.size() ? names.back() : names[fields.size()], os.str());
     }
     const long long id = parse_int(fields[0], source_name, line_no, kColumns[0]);
     const long long type = parse_int(fields[1], source_name, line_no, kColumns[1]);
@@ -91,6 +124,8 @@ ImportedPacking read_packing_csv(std::istream& in, const std::string& source_nam
     p.x_m = parse_double(fields[3], source_name, line_no, kColumns[3]);
     p.y_m = parse_double(fields[4], source_name, line_no, kColumns[4]);
     p.z_m = parse_double(fields[5], source_name, line_no, kColumns[5]);
+    for (size_t k = 0; k < extra.size(); ++k)
+      p.*extra[k] = parse_double(fields[kColumns.size() + k], source_name, line_no, names[kColumns.size() + k]);
     if (id < 0 || id > 2147483647) fail(source_name, line_no, kColumns[0], "id out of range");
     if (!ids.insert(id).second) fail(source_name, line_no, kColumns[0], "duplicate id " + std::to_string(id));
     if (type < 1 || type > 1000000) fail(source_name, line_no, kColumns[1], "type must be a 1-based class index");
@@ -99,7 +134,7 @@ ImportedPacking read_packing_csv(std::istream& in, const std::string& source_nam
     p.size_class = static_cast<int>(type - 1);
     packing.particles.push_back(p);
   }
-  if (!header_seen) fail(source_name, line_no, "", "missing header 'id,type,d_m,x_m,y_m,z_m'");
+  if (!header_seen) fail(source_name, line_no, "", std::string("missing header: ") + kHeaderHelp);
   return packing;
 }
 

@@ -21,12 +21,25 @@ struct ClassSummary {
   double initial_mass_kg = 0.0;
 };
 
+// One sieve interval of one class (scene /output/sieve_intervals_m): the particles of class
+// `size_class` whose (sieve) diameter d satisfies lower_m <= d < upper_m.
+struct IntervalSummary {
+  int size_class = 0;
+  double lower_m = 0.0;
+  double upper_m = 0.0;
+  int initial_count = 0;          // on the screen at t = 0
+  double initial_mass_kg = 0.0;
+};
+
 // One output sample; t_s = 0 is the removal of the blanking plate (start of vibration).
 struct ResidualSample {
   double t_s = 0.0;
   std::vector<double> mass_kg;    // remaining (not passed) mass per class
   std::vector<int> count;         // remaining count per class
   double kinetic_energy_j = 0.0;  // translational + rotational, remaining particles, lab frame
+  // Per RunResult::intervals entry (empty without sieve intervals); they add up to the class values.
+  std::vector<double> interval_mass_kg;
+  std::vector<int> interval_count;
 };
 
 // A particle's centre dropped below the lowest position the deck underside reaches.
@@ -71,6 +84,8 @@ struct Instability {
 struct RunResult {
   std::vector<ClassSummary> classes;
   std::vector<ResidualSample> samples;   // every output interval from t = 0 to the end
+  // Class-major: entry k * n_intervals + j is class k, interval j (all pairs, also empty ones).
+  std::vector<IntervalSummary> intervals;
   std::vector<PassageEvent> passages;    // in time order
   Diagnostics diagnostics;
   StopReason stop_reason = StopReason::completed;

@@ -10,6 +10,7 @@
 // by alpha about y relative to the world (gravity always -z_world).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -90,8 +91,59 @@ inline constexpr int kMaxClumpMembers = 512;
 using ShapeSpec = std::variant<SphereShape, RodShape, DiscShape, CuboidShape, TetrahedronShape, DumbbellShape,
                                UserClumpShape>;
 
+// ---- size distributions within a class (solver/size_distribution.h) ---------------------------
+
+// Whether a continuous law describes the NUMBER of particles per size (q0) or their MASS (q3);
+// q0(d) is proportional to q3(d) / d^3 (particle mass ~ d^3 at fixed shape and density).
+enum class SizeBasis { number, mass };
+
+// Uniform density over [min_m, max_m] (in the chosen basis).
+struct UniformSize {
+  bool operator==(const UniformSize&) const = default;
+};
+// Normal density of mean mean_m and standard deviation sd_m (> 0), truncated to [min_m, max_m].
+struct NormalSize {
+  double mean_m = 0.0;
+  double sd_m = 0.0;
+  bool operator==(const NormalSize&) const = default;
+};
+// Log-normal density: ln d normal with median median_m (> 0) and standard deviation sigma_ln (> 0),
+// truncated to [min_m, max_m].
+struct LogNormalSize {
+  double median_m = 0.0;
+  double sigma_ln = 0.0;
+  bool operator==(const LogNormalSize&) const = default;
+};
+// One row of a sieve analysis: the mass fraction retained between two sieves, [lower_m, upper_m).
+struct SieveFraction {
+  double lower_m = 0.0;
+  double upper_m = 0.0;
+  double mass_fraction = 0.0;
+  bool operator==(const SieveFraction&) const = default;
+};
+// Sieve-fraction table: contiguous, ascending intervals whose mass fractions sum to 1; within an
+// interval the MASS density is uniform in d (the usual reading of a sieve analysis). Always by mass;
+// min_m / max_m are the first lower and the last upper edge.
+struct SieveTableSize {
+  std::vector<SieveFraction> fractions;
+  bool operator==(const SieveTableSize&) const = default;
+};
+
+using SizeLaw = std::variant<UniformSize, NormalSize, LogNormalSize, SieveTableSize>;
+
+// Diameters (sieve diameters for clumps) of one class: drawn independently per particle from the
+// number density of `law` on [min_m, max_m], from a stream of the scene seed (insertion.h).
+struct SizeDistribution {
+  SizeLaw law = UniformSize{};
+  double min_m = 0.0;   // > 0
+  double max_m = 0.0;   // > min_m
+  SizeBasis basis = SizeBasis::number;  // sieve tables: mass
+  bool operator==(const SizeDistribution&) const = default;
+};
+
 // One size class. Exactly one of `count` (> 0) or `mass_fraction` (in (0, 1]) is used:
-// with mass fractions the class count is round(mass_fraction * total_mass_kg / particle mass).
+// with mass fractions the class count is round(mass_fraction * total_mass_kg / particle mass)
+// (with a distribution: the number-mean particle mass).
 struct SizeClass {
   std::string name;            // e.g. "fines"; unique within the scene
   // Sphere diameter; for clump shapes the sieve diameter (the size a sieve analysis assigns the
@@ -100,6 +152,10 @@ struct SizeClass {
   std::optional<int> count;    // number of particles
   std::optional<double> mass_fraction;
   ShapeSpec shape = SphereShape{};
+  // Polydisperse class: particle diameters follow this distribution; diameter_m is then its
+  // mass-median diameter x50,3 (the reference size of the class: pair parameters, reports), inside
+  // [min_m, max_m]. Unset: every particle has diameter_m.
+  std::optional<SizeDistribution> distribution;
 };
 
 // Seeded random sequential addition, largest particles first, in the box (clumps: uniformly random
@@ -117,12 +173,15 @@ struct RandomPacking {
 // One particle placed explicitly (deck frame, before settling).
 // Clumps: (x, y, z) is the centre of mass and q the unit quaternion (w, x, y, z) rotating the body
 // (principal) frame into the deck frame; spheres ignore q. CSV imports give the identity.
+// Optional initial velocity (m/s) and angular velocity (rad/s, world frame) from a CSV import.
 struct PlacedParticle {
   int id = 0;
   int size_class = 0;          // index into Particles::classes
   double diameter_m = 0.0;
   double x_m = 0.0, y_m = 0.0, z_m = 0.0;
   double qw = 1.0, qx = 0.0, qy = 0.0, qz = 0.0;
+  double vx_m_s = 0.0, vy_m_s = 0.0, vz_m_s = 0.0;
+  double wx_rad_s = 0.0, wy_rad_s = 0.0, wz_rad_s = 0.0;
 };
 
 // Packing imported from a CSV `id,type,d_m,x_m,y_m,z_m` (type = 1-based class index), already read
@@ -132,7 +191,88 @@ struct ImportedPacking {
   std::string source;          // provenance only (file name); not used by the solver
 };
 
-using Packing = std::variant<RandomPacking, ImportedPacking>;
+// ---- saved beds (solver/saved_state.h: the file format; Engine::save_state / restore_state) -----
+
+using Triple = std::array<double, 3>;
+
+// A tangential-spring history of a sphere against one wall / deck feature (deck_geometry.h ids).
+struct SavedWallContact {
+  int feature = 0;
+  Triple history{};
+  bool operator==(const SavedWallContact&) const = default;
+};
+
+// One sphere in engine order (free spheres first, then clump members by body), with everything the
+// next step reads: position, velocity, spin, the force and torque of the last evaluation, the
+// neighbour-list build position, deck-contact flags and wall histories. Members carry their body's
+// id and class; their v/omega are recomputed from the body.
+struct SavedSphere {
+  int id = 0;
+  int size_class = 0;
+  int body = -1;               // -1: free sphere, else index into SavedState::bodies
+  double radius_m = 0.0;
+  Triple x{}, v{}, omega{}, force{}, torque{}, x_build{};
+  int on_deck = 0;
+  int deck_onsets = 0;
+  std::vector<SavedWallContact> walls;
+  bool operator==(const SavedSphere&) const = default;
+};
+
+// One clump: centre of mass, orientation (unit quaternion w, x, y, z, and its rotation matrix row by
+// row as the integrator left it), momentum, angular momentum L (world), last force and torque.
+struct SavedBody {
+  int id = 0;
+  int size_class = 0;
+  double diameter_m = 0.0;     // sieve diameter of this particle
+  Triple x{}, v{}, angular_momentum{}, omega{}, force{}, torque{};
+  std::array<double, 4> q{1.0, 0.0, 0.0, 0.0};
+  std::array<double, 9> rot{};
+  int on_deck = 0;
+  int deck_onsets = 0;
+  bool operator==(const SavedBody&) const = default;
+};
+
+// A touching sphere pair (indices into SavedState::spheres, i < j) and its tangential spring.
+struct SavedPair {
+  int i = 0;
+  int j = 0;
+  Triple history{};
+  bool operator==(const SavedPair&) const = default;
+};
+
+enum class SavedPhase { settle, vibrate };
+
+// The engine state at the end of a step. phase settle: saved when settling ended (t = 0, blanking
+// plate still in the last force evaluation); vibrate: after vibrated step `step` (t = step dt), with
+// the class inventory at t = 0 so that a continued run reports the same fractions.
+struct SavedState {
+  SavedPhase phase = SavedPhase::settle;
+  std::int64_t step = 0;
+  double t_s = 0.0;
+  double dt_s = 0.0;
+  double speed_limit_m_s = 0.0;
+  double max_overlap_ratio = 0.0;
+  std::vector<std::string> class_names;
+  std::vector<int> initial_count;          // vibrate phase only
+  std::vector<double> initial_mass_kg;     // vibrate phase only
+  int free_spheres = 0;
+  std::vector<SavedSphere> spheres;
+  std::vector<SavedBody> bodies;
+  std::vector<SavedPair> pairs;
+  bool operator==(const SavedState&) const = default;
+};
+
+// A scene starting from a saved bed. `text` is the state file as read (the canonical scene JSON
+// carries it, so the case key covers the bed's content, as with a CSV packing), `state` its
+// parsed content; `source` is provenance only.
+struct StatePacking {
+  std::string text;
+  std::string source;
+  SavedState state;
+  bool operator==(const StatePacking&) const = default;
+};
+
+using Packing = std::variant<RandomPacking, ImportedPacking, StatePacking>;
 
 struct Particles {
   std::vector<SizeClass> classes;
@@ -272,6 +412,15 @@ struct RunControl {
   IntegratorKind integrator = IntegratorKind::velocity_verlet;
 };
 
+// What a run reports beyond the per-class residuals.
+struct OutputSpec {
+  // Edges (ascending, > 0) of sieve intervals [e_j, e_j+1): residual mass and count of every class
+  // are also reported per interval of the particle (sieve) diameter. Empty: per class only. Every
+  // particle diameter must lie inside [front, back).
+  std::vector<double> sieve_intervals_m;
+  bool operator==(const OutputSpec&) const = default;
+};
+
 struct Scene {
   std::string name = "scene";
   Particles particles;
@@ -279,6 +428,7 @@ struct Scene {
   Deck deck;
   DeckMotion motion = LinearMotion{};
   RunControl run;
+  OutputSpec output;
   double gravity_m_s2 = 9.81;
 };
 

@@ -63,6 +63,11 @@ struct RunHooks {
   std::int64_t progress_every_steps = 2000;
   // Called at every output time of the vibrated phase when set (costly: copies the state).
   std::function<void(const Frame&)> on_frame;
+  // Saved beds: called once with the engine state (scene.h SavedState) at `save_state_at_s`:
+  // 0 = when settling ends (before the blanking plate is removed), > 0 = after the vibrated step
+  // nearest that time. A scene with a "state" packing continues from such a state.
+  std::function<void(const SavedState&)> on_state;
+  double save_state_at_s = 0.0;
 };
 
 class Engine;

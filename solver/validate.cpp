@@ -13,7 +13,9 @@
 #include "solver/material.h"
 #include "solver/shape/shape_library.h"
 #include "solver/shape/shape_properties.h"
+#include "solver/saved_state.h"
 #include "solver/simulation.h"
+#include "solver/size_distribution.h"
 #include "solver/time_step.h"
 
 namespace sievebench::solver {
@@ -112,6 +114,16 @@ bool check_classes(Checker& c, const Scene& s) {
     if (sc.name.empty()) c.add(p + "/name", "must not be empty");
     else if (!names.insert(sc.name).second) c.add(p + "/name", "duplicate class name '" + sc.name + "'");
     ok &= c.positive(p + "/diameter_m", sc.diameter_m);
+    if (sc.distribution) {
+      const auto problems = distribution_problems(*sc.distribution);
+      for (const auto& [field, message] : problems) c.add(p + "/diameter" + field, message);
+      if (!problems.empty()) {
+        ok = false;
+      } else if (!(sc.diameter_m >= sc.distribution->min_m && sc.diameter_m <= sc.distribution->max_m)) {
+        c.add(p + "/diameter", "reference diameter " + num(sc.diameter_m) + " m lies outside [min_m, max_m]");
+        ok = false;
+      }
+    }
     for (const auto& [field, message] : shape_problems(sc.shape)) {
       c.add(p + "/shape" + field, message);
       ok = false;
@@ -155,7 +167,7 @@ bool check_classes(Checker& c, const Scene& s) {
     for (size_t k = 0; k < pc.classes.size(); ++k) {
       const auto& sc = pc.classes[k];
       if (!sc.mass_fraction) continue;
-      const double m = particle_mass(sc, pc.density_kg_m3);
+      const double m = mean_particle_mass(sc, pc.density_kg_m3);
       if (std::llround(*sc.mass_fraction * *pc.total_mass_kg / m) < 1)
         c.add("/particles/classes/" + std::to_string(k) + "/mass_fraction",
               "gives zero particles of mass " + num(m) + " kg");
@@ -287,8 +299,8 @@ void check_packing(Checker& c, const Scene& s) {
     double d_max = 0.0;
     for (const auto& sc : classes)
       d_max = std::max(d_max, std::holds_alternative<SphereShape>(sc.shape)
-                                  ? sc.diameter_m
-                                  : 2.0 * shape_properties(sc.shape, sc.diameter_m, s.particles.density_kg_m3).bounding_radius_m);
+                                  ? max_diameter(sc)
+                                  : 2.0 * shape_properties(sc.shape, max_diameter(sc), s.particles.density_kg_m3).bounding_radius_m);
     c.non_negative("/particles/packing/min_gap_m", rp->min_gap_m);
     if (rp->max_attempts_per_particle <= 0)
       c.add("/particles/packing/max_attempts_per_particle", "must be > 0");
@@ -300,6 +312,51 @@ void check_packing(Checker& c, const Scene& s) {
     const double gap = std::max(0.0, rp->min_gap_m);
     if (d.length_m < d_max + 2.0 * gap) c.add("/deck/length_m", "smaller than the largest particle");
     if (d.width_m < d_max + 2.0 * gap) c.add("/deck/width_m", "smaller than the largest particle");
+    return;
+  }
+  if (const auto* sp = std::get_if<StatePacking>(&s.particles.packing)) {
+    // A saved bed: positions are wherever the saved run left them; the classes must be the scene's
+    // (names, sizes, clump member counts), so that the engine layout is the saved one.
+    const SavedState& st = sp->state;
+    const std::string path = "/particles/packing/path";
+    if (st.class_names.size() != classes.size()) {
+      c.add(path, "the state has " + std::to_string(st.class_names.size()) + " classes, the scene " +
+                      std::to_string(classes.size()));
+      return;
+    }
+    for (size_t k = 0; k < classes.size(); ++k)
+      if (st.class_names[k] != classes[k].name)
+        c.add(path, "class " + std::to_string(k + 1) + " of the state is not the scene's class '" + classes[k].name + "'");
+    if (st.spheres.empty()) c.add(path, "the state has no particles");
+    for (const SavedSphere& p : st.spheres) {
+      const SizeClass& cls = classes[static_cast<size_t>(p.size_class)];
+      if (p.body >= 0) continue;
+      if (!std::holds_alternative<SphereShape>(cls.shape)) {
+        c.add(path, "particle id " + std::to_string(p.id) + " is a sphere but class '" + cls.name + "' is a clump");
+        return;
+      }
+      const double dp = 2.0 * p.radius_m;
+      if (cls.distribution ? !(dp >= cls.distribution->min_m && dp <= cls.distribution->max_m) : dp != cls.diameter_m) {
+        c.add(path, "particle id " + std::to_string(p.id) + ": diameter " + num(dp) + " m does not fit class '" + cls.name + "'");
+        return;
+      }
+    }
+    std::vector<int> members(st.bodies.size(), 0);
+    for (const SavedSphere& p : st.spheres)
+      if (p.body >= 0) ++members[static_cast<size_t>(p.body)];
+    for (size_t k = 0; k < st.bodies.size(); ++k) {
+      const SavedBody& b = st.bodies[k];
+      const SizeClass& cls = classes[static_cast<size_t>(b.size_class)];
+      const bool fits = !std::holds_alternative<SphereShape>(cls.shape) &&
+                        static_cast<int>(shape_properties(cls.shape, cls.diameter_m, s.particles.density_kg_m3).offset_m.size()) ==
+                            members[k] &&
+                        (cls.distribution ? b.diameter_m >= cls.distribution->min_m && b.diameter_m <= cls.distribution->max_m
+                                          : b.diameter_m == cls.diameter_m);
+      if (!fits) {
+        c.add(path, "clump id " + std::to_string(b.id) + " does not fit class '" + cls.name + "' (shape, size or members)");
+        return;
+      }
+    }
     return;
   }
   const auto& ip = std::get<ImportedPacking>(s.particles.packing);
@@ -323,10 +380,18 @@ void check_packing(Checker& c, const Scene& s) {
       continue;
     }
     ++per_class[p.size_class];
-    const double dc = classes[p.size_class].diameter_m;
-    if (!(std::abs(p.diameter_m - dc) <= 1e-6 * dc))
+    const SizeClass& cls = classes[p.size_class];
+    // Monodisperse: the class diameter (the file's value must agree); polydisperse: the particle's own.
+    const double dc = cls.distribution ? p.diameter_m : cls.diameter_m;
+    if (cls.distribution) {
+      if (!(p.diameter_m >= cls.distribution->min_m && p.diameter_m <= cls.distribution->max_m)) {
+        bad("diameter_m", num(p.diameter_m) + " m lies outside the class distribution's [min_m, max_m]");
+        continue;
+      }
+    } else if (!(std::abs(p.diameter_m - dc) <= 1e-6 * dc)) {
       bad("diameter_m", num(p.diameter_m) + " m differs from the class diameter " + num(dc) + " m");
-    if (std::holds_alternative<SphereShape>(classes[p.size_class].shape)) {
+    }
+    if (std::holds_alternative<SphereShape>(cls.shape)) {
       const double r = 0.5 * dc;
       if (!(std::abs(p.x_m) <= 0.5 * d.length_m - r)) bad("x_m", "sphere does not fit between the side walls");
       if (!(std::abs(p.y_m) <= 0.5 * d.width_m - r)) bad("y_m", "sphere does not fit between the side walls");
@@ -363,6 +428,7 @@ void check_packing(Checker& c, const Scene& s) {
 // Particles of the run: class counts, counts from mass fractions, or the imported packing.
 double expected_particle_count(const Scene& s, const MaterialTable& table) {
   if (const auto* ip = std::get_if<ImportedPacking>(&s.particles.packing)) return static_cast<double>(ip->particles.size());
+  if (const auto* sp = std::get_if<StatePacking>(&s.particles.packing)) return static_cast<double>(sp->state.spheres.size());
   double n = 0.0;
   for (size_t k = 0; k < s.particles.classes.size(); ++k) {
     const SizeClass& sc = s.particles.classes[k];
@@ -409,6 +475,53 @@ bool check_material_table(Checker& c, const Scene& s, const MaterialTable& t) {
   return ok;
 }
 
+// Sieve-interval edges: ascending, positive, covering every particle diameter of every class.
+void check_output(Checker& c, const Scene& s, bool classes_ok) {
+  const auto& e = s.output.sieve_intervals_m;
+  if (e.empty()) return;
+  const std::string p = "/output/sieve_intervals_m";
+  if (e.size() < 2) {
+    c.add(p, "needs at least two edges (one interval)");
+    return;
+  }
+  for (size_t j = 0; j < e.size(); ++j) {
+    if (!(std::isfinite(e[j]) && e[j] > 0.0)) {
+      c.add(p + "/" + std::to_string(j), "must be > 0, got " + num(e[j]));
+      return;
+    }
+    if (j > 0 && !(e[j] > e[j - 1])) {
+      c.add(p + "/" + std::to_string(j), "edges must be strictly ascending (" + num(e[j]) + " after " + num(e[j - 1]) + ")");
+      return;
+    }
+  }
+  if (!classes_ok) return;
+  for (size_t k = 0; k < s.particles.classes.size(); ++k) {
+    const SizeClass& sc = s.particles.classes[k];
+    if (min_diameter(sc) < e.front() || !(max_diameter(sc) < e.back()))
+      c.add(p, "intervals [" + num(e.front()) + ", " + num(e.back()) + ") m do not cover class '" + sc.name +
+                   "' (diameters " + num(min_diameter(sc)) + " .. " + num(max_diameter(sc)) + " m)");
+  }
+}
+
+// Polydisperse classes share the pair parameters of their reference size (material.h): the damping
+// gamma_n of a kind acts on its lightest pair with the ratio zeta = gamma_n / (2 sqrt(k_n m_eff)),
+// which must stay below 1 (underdamped), or that contact never rebounds and has no contact time.
+void check_polydisperse_damping(Checker& c, const Scene& s, const MaterialTable& t) {
+  for (int i = 0; i < t.n_classes; ++i) {
+    const SizeClass& sc = s.particles.classes[static_cast<size_t>(i)];
+    if (!sc.distribution) continue;
+    const double s3 = std::pow(sc.distribution->min_m / sc.diameter_m, 3);
+    const double m_small = t.class_mass_kg[static_cast<size_t>(i)] * s3;
+    const double zeta_pp = t.pp(i, i).gamma_n / (2.0 * std::sqrt(t.pp(i, i).k_n * 0.5 * m_small));
+    const double zeta_pw = t.pw(i).gamma_n / (2.0 * std::sqrt(t.pw(i).k_n * m_small));
+    const double zeta = std::max(zeta_pp, zeta_pw);
+    if (!(zeta < 1.0))
+      c.add("/particles/classes/" + std::to_string(i) + "/diameter/min_m",
+            "the smallest particles would be overdamped under the class damping (zeta = " + num(zeta) +
+                " >= 1); narrow the distribution or split the class");
+  }
+}
+
 void check_run(Checker& c, const Scene& s, bool material_ok, bool motion_ok) {
   const auto& r = s.run;
   c.non_negative("/run/settle_time_s", r.settle_time_s);
@@ -436,6 +549,7 @@ void check_run(Checker& c, const Scene& s, bool material_ok, bool motion_ok) {
   if (!step_ok || !material_ok) return;
   const MaterialTable table = derive_material(s);
   if (!check_material_table(c, s, table)) return;
+  check_polydisperse_damping(c, s, table);
   const double tc = table.min_contact_time_s;
   if (!(tc > 0.0 && std::isfinite(tc))) {
     c.add("/material", "contact parameters give no finite contact time");
@@ -497,6 +611,7 @@ std::vector<Problem> validate(const Scene& scene) {
   const bool motion_ok = check_motion(c, scene, deck_ok);
   if (classes_ok && deck_ok) check_packing(c, scene);
   check_run(c, scene, material_ok && classes_ok, motion_ok);
+  check_output(c, scene, classes_ok);
   if (!(std::isfinite(scene.gravity_m_s2) && scene.gravity_m_s2 >= 0.0))
     c.add("/gravity_m_s2", "must be >= 0, got " + num(scene.gravity_m_s2));
   return problems;

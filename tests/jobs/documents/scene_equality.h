@@ -11,7 +11,7 @@ namespace sievebench::solver {
 inline bool operator==(const SphereShape&, const SphereShape&) { return true; }
 inline bool operator==(const SizeClass& a, const SizeClass& b) {
   return a.name == b.name && a.diameter_m == b.diameter_m && a.count == b.count &&
-         a.mass_fraction == b.mass_fraction && a.shape == b.shape;
+         a.mass_fraction == b.mass_fraction && a.shape == b.shape && a.distribution == b.distribution;
 }
 inline bool operator==(const RandomPacking& a, const RandomPacking& b) {
   return a.z_min_m == b.z_min_m && a.z_max_m == b.z_max_m && a.min_gap_m == b.min_gap_m &&
@@ -77,7 +77,7 @@ inline bool operator==(const RunControl& a, const RunControl& b) {
 }
 inline bool operator==(const Scene& a, const Scene& b) {
   return a.name == b.name && a.particles == b.particles && a.material == b.material && a.deck == b.deck &&
-         a.motion == b.motion && a.run == b.run && a.gravity_m_s2 == b.gravity_m_s2;
+         a.motion == b.motion && a.run == b.run && a.output == b.output && a.gravity_m_s2 == b.gravity_m_s2;
 }
 
 }  // namespace sievebench::solver

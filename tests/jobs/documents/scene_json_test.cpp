@@ -49,8 +49,8 @@ Scene rich_scene() {
   Scene s;
   s.name = "rich";
   s.particles.density_kg_m3 = 2650.0;
-  s.particles.classes = {{"fines", 0.003, 200, std::nullopt, solver::SphereShape{}},
-                         {"over", 0.0071, 20, std::nullopt, solver::SphereShape{}}};
+  s.particles.classes = {{"fines", 0.003, 200, std::nullopt, solver::SphereShape{}, std::nullopt},
+                         {"over", 0.0071, 20, std::nullopt, solver::SphereShape{}, std::nullopt}};
   s.particles.packing = solver::RandomPacking{0.0007, 0.035, 0.0001, 5000};
   s.material.particle_particle = {0.45, 0.4, 0.1, 12000.0, std::nullopt, 0.3};
   s.material.particle_wall = {0.6, 0.35, 0.05, std::nullopt, 1.5e-4, 0.25};
@@ -334,6 +334,67 @@ const std::vector<Malformed>& malformed_cases() {
        "/particles/packing/z_max_m"},
       {"unknown_packing_type", [](json& d) { d["particles"]["packing"] = {{"type", "hexagonal"}}; },
        "/particles/packing/type"},
+      {"diameter_and_distribution",
+       [](json& d) {
+         d["particles"]["classes"][0]["diameter"] = {{"distribution", "uniform"}, {"min_m", 0.0025}, {"max_m", 0.003},
+                                                     {"basis", "number"}};
+       },
+       "/particles/classes/0"},
+      {"unknown_distribution",
+       [](json& d) {
+         d["particles"]["classes"][0].erase("diameter_m");
+         d["particles"]["classes"][0]["diameter"] = {{"distribution", "weibull"}, {"min_m", 0.0025}, {"max_m", 0.003}};
+       },
+       "/particles/classes/0/diameter/distribution"},
+      {"normal_without_sd",
+       [](json& d) {
+         d["particles"]["classes"][0].erase("diameter_m");
+         d["particles"]["classes"][0]["diameter"] = {
+             {"distribution", "normal"}, {"mean_m", 0.003}, {"min_m", 0.0025}, {"max_m", 0.0035}, {"basis", "mass"}};
+       },
+       "/particles/classes/0/diameter/sd_m"},
+      {"distribution_without_basis",
+       [](json& d) {
+         d["particles"]["classes"][0].erase("diameter_m");
+         d["particles"]["classes"][0]["diameter"] = {{"distribution", "uniform"}, {"min_m", 0.0025}, {"max_m", 0.003}};
+       },
+       "/particles/classes/0/diameter/basis"},
+      {"sieve_fraction_not_object",
+       [](json& d) {
+         d["particles"]["classes"][0].erase("diameter_m");
+         d["particles"]["classes"][0]["diameter"] = {{"sieve_fractions", json::array({3})}};
+       },
+       "/particles/classes/0/diameter/sieve_fractions/0"},
+      {"sieve_intervals_not_numbers", [](json& d) { d["output"] = {{"sieve_intervals_m", json::array({0.001, "x"})}}; },
+       "/output/sieve_intervals_m/1"},
+      // Found by solver::validate (physics), reported with the same pointer layout.
+      {"distribution_inverted_bounds",
+       [](json& d) {
+         d["particles"]["classes"][0].erase("diameter_m");
+         d["particles"]["classes"][0]["diameter"] = {{"distribution", "lognormal"}, {"median_m", 0.003}, {"sigma_ln", 0.1},
+                                                     {"min_m", 0.0035}, {"max_m", 0.0025}, {"basis", "number"}};
+       },
+       "/particles/classes/0/diameter/max_m"},
+      {"sieve_fractions_with_gap",
+       [](json& d) {
+         d["particles"]["classes"][0].erase("diameter_m");
+         d["particles"]["classes"][0]["diameter"] = {
+             {"sieve_fractions", json::array({{{"lower_m", 0.002}, {"upper_m", 0.0025}, {"mass_fraction", 0.5}},
+                                              {{"lower_m", 0.0026}, {"upper_m", 0.003}, {"mass_fraction", 0.5}}})}};
+       },
+       "/particles/classes/0/diameter/sieve_fractions/1/lower_m"},
+      {"sieve_fractions_do_not_sum_to_one",
+       [](json& d) {
+         d["particles"]["classes"][0].erase("diameter_m");
+         d["particles"]["classes"][0]["diameter"] = {
+             {"sieve_fractions", json::array({{{"lower_m", 0.002}, {"upper_m", 0.0025}, {"mass_fraction", 0.5}},
+                                              {{"lower_m", 0.0025}, {"upper_m", 0.003}, {"mass_fraction", 0.4}}})}};
+       },
+       "/particles/classes/0/diameter/sieve_fractions"},
+      {"sieve_intervals_descending", [](json& d) { d["output"] = {{"sieve_intervals_m", json::array({0.01, 0.001})}}; },
+       "/output/sieve_intervals_m/1"},
+      {"sieve_intervals_do_not_cover", [](json& d) { d["output"] = {{"sieve_intervals_m", json::array({0.001, 0.0065})}}; },
+       "/output/sieve_intervals_m"},
       // Found by solver::validate (physics), reported with the same pointer layout.
       {"time_step_above_contact_time", [](json& d) { d["run"]["time_step"] = {{"dt_s", 1e-3}}; },
        "/run/time_step"},
@@ -632,6 +693,36 @@ TEST(SceneJsonRanges, ShapeProblemsPointAtTheirJsonKeys) {
     EXPECT_EQ(problems[0].pointer, pointer) << shape.dump() << ": " << pointers_of(problems);
     EXPECT_TRUE(doc.contains(json::json_pointer(pointer))) << pointer;
   }
+}
+
+}  // namespace
+}  // namespace sievebench::jobs
+
+namespace sievebench::jobs {
+namespace {
+
+// Size distributions and sieve intervals round-trip exactly; the class diameter is the mass median.
+TEST(SceneJson, SizeDistributionsRoundTrip) {
+  json doc = example_scene_json();
+  auto& classes = doc["particles"]["classes"];
+  classes[0].erase("diameter_m");
+  classes[0]["diameter"] = {{"distribution", "lognormal"}, {"median_m", 0.003}, {"sigma_ln", 0.1},
+                            {"min_m", 0.0025}, {"max_m", 0.0035}, {"basis", "number"}};
+  classes[1].erase("diameter_m");
+  classes[1]["diameter"] = {
+      {"sieve_fractions", json::array({{{"lower_m", 0.004}, {"upper_m", 0.0045}, {"mass_fraction", 0.25}},
+                                       {{"lower_m", 0.0045}, {"upper_m", 0.0049}, {"mass_fraction", 0.75}}})}};
+  doc["output"] = {{"sieve_intervals_m", json::array({0.002, 0.003, 0.004, 0.0045, 0.005, 0.008})}};
+  const Scene s = parse_scene(doc);
+  ASSERT_TRUE(s.particles.classes[0].distribution.has_value());
+  ASSERT_TRUE(s.particles.classes[1].distribution.has_value());
+  EXPECT_EQ(s.particles.classes[1].distribution->basis, solver::SizeBasis::mass);
+  // Sieve table: 25 % of the mass below 4.5 mm, uniform mass density above: x50,3 = 4.5 mm + (0.25/0.75) 0.4 mm
+  // (tabulation error of the mass CDF < 1e-5 of the 0.4 mm interval).
+  EXPECT_NEAR(s.particles.classes[1].diameter_m, 0.0045 + 0.4e-3 / 3.0, 1e-8);
+  EXPECT_EQ(s.output.sieve_intervals_m.size(), 6u);
+  const Scene back = parse_scene(scene_to_json(s));
+  EXPECT_EQ(back, s);
 }
 
 }  // namespace
