@@ -1,5 +1,7 @@
-// `sievebench simulate SCENE.json [--out CSV] [--vtk DIR] [--db PATH]`: one DEM run without storing
-// it. A scene with "run": {"resolution": "auto"} is resolved first (jobs/analysis/auto_resolution.h): from the
+// `sievebench simulate SCENE.json [--out CSV] [--vtk DIR] [--db PATH] [--save-state FILE
+// [--save-state-at-s T]]`: one DEM run without storing it. --save-state writes the bed
+// (solver/saved_state.h) when settling ends, or after the vibrated step nearest T > 0; a scene
+// continues from it with "packing": {"type": "state", "path": FILE}. A scene with "run": {"resolution": "auto"} is resolved first (jobs/analysis/auto_resolution.h): from the
 // stored study it names (in --db) or by a pilot study; the choice and why are printed.
 #include <filesystem>
 #include <iomanip>
@@ -15,6 +17,7 @@
 #include "cli/scene_file.h"
 #include "jobs/io/atomic_file.h"
 #include "jobs/analysis/auto_resolution.h"
+#include "solver/saved_state.h"
 #include "solver/simulation.h"
 
 namespace sievebench::cli {
@@ -26,6 +29,8 @@ Action setup_simulate(CLI::App& app) {
     std::string vtk;
     std::string db = "sievebench.db";
     bool quiet = false;
+    std::string save_state;
+    double save_state_at_s = 0.0;
   };
   auto o = std::make_shared<Options>();
   app.add_option("SCENE", o->scene, "scene JSON file (see `sievebench scene --example`)")
@@ -34,6 +39,11 @@ Action setup_simulate(CLI::App& app) {
   app.add_option("--out", o->out, "write the residual curve (every output interval) as CSV (a file, FIFO or -)");
   app.add_option("--vtk", o->vtk, "write a VTK particle snapshot per output interval into DIR");
   app.add_flag("--quiet", o->quiet, "no progress line");
+  app.add_option("--save-state", o->save_state,
+                 "write the bed (every particle's state, format sievebench-state 1) to FILE when settling ends");
+  app.add_option("--save-state-at-s", o->save_state_at_s,
+                 "with --save-state: save after the vibrated step nearest T seconds instead (0 = when settling ends)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--db", o->db, "database holding the study named by /run/resolution/study (read-only)")
       ->default_str("./sievebench.db");
   return [o]() {
@@ -63,6 +73,15 @@ Action setup_simulate(CLI::App& app) {
       std::cout << choice.text();
       scene = choice.scene;
     }
+    // After the resolution: its pilot runs must not write the state.
+    bool state_written = false;
+    if (!o->save_state.empty()) {
+      hooks.save_state_at_s = o->save_state_at_s;
+      hooks.on_state = [&o, &state_written](const solver::SavedState& state) {
+        jobs::write_file_atomic(o->save_state, [&state](std::ostream& out) { solver::write_saved_state(state, out); });
+        state_written = true;
+      };
+    }
     const solver::RunResult result = solver::run(scene, hooks);
     progress.finish();
     if (!frames.empty()) write_series_index(o->vtk, frames);
@@ -74,6 +93,11 @@ Action setup_simulate(CLI::App& app) {
     print_run_summary(result, std::cout);
     if (!o->out.empty()) std::cout << "residual curve written to " << o->out << "\n";
     if (!frames.empty()) std::cout << frames.size() << " VTK frames written to " << o->vtk << "\n";
+    if (state_written) std::cout << "state written to " << o->save_state << "\n";
+    if (!o->save_state.empty() && !state_written) {
+      std::cerr << "no state written: the run ended before t = " << o->save_state_at_s << " s\n";
+      return kExitFailure;
+    }
     return result.stop_reason == solver::StopReason::completed ? kExitOk : kExitFailure;
   };
 }

@@ -32,6 +32,12 @@ void write_residual_csv(const solver::RunResult& result, std::ostream& out) {
   for (const auto& c : result.classes) {
     out << ',' << c.name << "_mass_kg," << c.name << "_count," << c.name << "_fraction";
   }
+  // Sieve intervals (scene /output/sieve_intervals_m): CLASS_LOWER_UPPER_mass_kg, ..._count (edges in m).
+  for (const auto& iv : result.intervals) {
+    const std::string name = result.classes[static_cast<std::size_t>(iv.size_class)].name + "_" + exact(iv.lower_m) +
+                             "_" + exact(iv.upper_m);
+    out << ',' << name << "_mass_kg," << name << "_count";
+  }
   out << ",kinetic_energy_j\n";
   for (const auto& s : result.samples) {
     out << exact(s.t_s);
@@ -40,6 +46,7 @@ void write_residual_csv(const solver::RunResult& result, std::ostream& out) {
       out << ',' << exact(s.mass_kg[k]) << ',' << s.count[k] << ','
           << exact(m0 > 0 ? s.mass_kg[k] / m0 : 0.0);
     }
+    for (std::size_t j = 0; j < s.interval_mass_kg.size(); ++j) out << ',' << exact(s.interval_mass_kg[j]) << ',' << s.interval_count[j];
     out << ',' << exact(s.kinetic_energy_j) << '\n';
   }
 }

@@ -20,9 +20,11 @@
 #include "jobs/io/json_text.h"
 #include "solver/integrate/integrator.h"
 #include "solver/packing_csv.h"
+#include "solver/saved_state.h"
 #include "solver/shape/shape_library.h"
 #include "solver/shape/shape_properties.h"
 #include "solver/simulation.h"
+#include "solver/size_distribution.h"
 
 namespace sievebench::jobs {
 namespace {
@@ -36,6 +38,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // such as 0.2 + 0.3 + 0.5 is ~1e-16; anything larger is a real inconsistency).
 constexpr double kFractionSumTolerance = 1e-9;
 const std::vector<std::string> kPackingColumns{"id", "type", "d_m", "x_m", "y_m", "z_m"};
+// Inline rows with orientation and velocities (written when any particle has them).
+const std::vector<std::string> kPackingColumnsFull{"id",       "type",     "d_m",    "x_m",    "y_m",    "z_m",
+                                                   "qw",       "qx",       "qy",     "qz",     "vx_m_s", "vy_m_s",
+                                                   "vz_m_s",   "wx_rad_s", "wy_rad_s", "wz_rad_s"};
+constexpr double sv::PlacedParticle::*kExtraFields[] = {
+    &sv::PlacedParticle::qw,     &sv::PlacedParticle::qx,     &sv::PlacedParticle::qy,       &sv::PlacedParticle::qz,
+    &sv::PlacedParticle::vx_m_s, &sv::PlacedParticle::vy_m_s, &sv::PlacedParticle::vz_m_s,   &sv::PlacedParticle::wx_rad_s,
+    &sv::PlacedParticle::wy_rad_s, &sv::PlacedParticle::wz_rad_s};
 
 template <class... F>
 struct Overloaded : F... {
@@ -291,9 +301,13 @@ sv::ImportedPacking parse_csv_packing(Obj& o, Ctx& c) {
 sv::ImportedPacking parse_inline_packing(Obj& o, Ctx& c) {
   sv::ImportedPacking packing;
   packing.source = o.string("source").value_or("");
+  const std::vector<std::string>* layout = &kPackingColumns;
   if (const json* columns = o.find("columns")) {
-    if (*columns != json(kPackingColumns)) {
-      c.reader.add(o.at("columns"), "must be " + json(kPackingColumns).dump() + " when given");
+    if (*columns == json(kPackingColumnsFull)) {
+      layout = &kPackingColumnsFull;
+    } else if (*columns != json(kPackingColumns)) {
+      c.reader.add(o.at("columns"), "must be " + json(kPackingColumns).dump() + " or " + json(kPackingColumnsFull).dump() +
+                                        " when given");
     }
   }
   const json* rows = o.require("particles");
@@ -309,8 +323,9 @@ sv::ImportedPacking parse_inline_packing(Obj& o, Ctx& c) {
   for (std::size_t k = 0; k < rows->size(); ++k) {
     const json& row = (*rows)[k];
     const std::string row_pointer = pointer + "/" + std::to_string(k);
-    if (!row.is_array() || row.size() != kPackingColumns.size()) {
-      c.reader.add(row_pointer, "expected [id, type, d_m, x_m, y_m, z_m]");
+    if (!row.is_array() || row.size() != layout->size()) {
+      c.reader.add(row_pointer, layout == &kPackingColumns ? std::string("expected [id, type, d_m, x_m, y_m, z_m]")
+                                                           : "expected an array of the 16 values named in \"columns\"");
       rows_ok = false;
       continue;
     }
@@ -325,6 +340,9 @@ sv::ImportedPacking parse_inline_packing(Obj& o, Ctx& c) {
     p.x_m = read_number(c.reader, row[3], row_pointer + "/3", kAnyFinite).value_or(0.0);
     p.y_m = read_number(c.reader, row[4], row_pointer + "/4", kAnyFinite).value_or(0.0);
     p.z_m = read_number(c.reader, row[5], row_pointer + "/5", kAnyFinite).value_or(0.0);
+    for (std::size_t col = kPackingColumns.size(); col < layout->size(); ++col)
+      p.*kExtraFields[col - kPackingColumns.size()] =
+          read_number(c.reader, row[col], row_pointer + "/" + std::to_string(col), kAnyFinite).value_or(0.0);
     if (c.reader.problems.size() != before) rows_ok = false;
     packing.particles.push_back(p);
   }
@@ -337,13 +355,175 @@ sv::ImportedPacking parse_inline_packing(Obj& o, Ctx& c) {
   return packing;
 }
 
+// A saved bed: {"path": FILE} (solver/saved_state.h format), or {"text": ..., "source": ...}, the
+// form the canonical scene carries so that the case key covers the bed's content.
+sv::StatePacking parse_state_packing(Obj& o, Ctx& c) {
+  sv::StatePacking packing;
+  const bool has_path = o.has("path"), has_text = o.has("text");
+  if (has_path == has_text) {
+    c.reader.add(o.pointer(), "give exactly one of path (a state file) or text");
+    return packing;
+  }
+  std::string pointer;
+  if (has_path) {
+    const std::optional<std::string> path = o.string("path", true);
+    if (!path) return packing;
+    pointer = o.at("path");
+    if (path->empty()) {
+      c.reader.add(pointer, "must not be empty");
+      return packing;
+    }
+    std::filesystem::path file(*path);
+    if (file.is_relative() && !c.options.base_dir.empty()) file = c.options.base_dir / file;
+    try {
+      packing.text = read_input_file(file, "state file", kMaxCsvInputBytes);
+    } catch (const InputFileError& e) {
+      c.reader.add(pointer, e.what());
+      return packing;
+    }
+    packing.source = *path;
+  } else {
+    pointer = o.at("text");
+    packing.text = o.string("text", true).value_or("");
+    packing.source = o.string("source").value_or("");
+  }
+  try {
+    std::istringstream in(packing.text);
+    packing.state = sv::read_saved_state(in, packing.source.empty() ? "state" : packing.source);
+  } catch (const std::exception& e) {
+    c.reader.add(pointer, e.what());
+  }
+  return packing;
+}
+
 const std::vector<Alternative<sv::Packing>>& packing_table() {
   static const std::vector<Alternative<sv::Packing>> table{
       alternative<sv::Packing, sv::RandomPacking>("random", &parse_random_packing),
       alternative<sv::Packing, sv::ImportedPacking>("inline", &parse_inline_packing),
       alternative<sv::Packing, sv::ImportedPacking>("csv", &parse_csv_packing),
+      alternative<sv::Packing, sv::StatePacking>("state", &parse_state_packing),
   };
   return table;
+}
+
+// Size distributions (solver/scene.h SizeDistribution): "diameter": {"distribution": keyword,
+// "basis": "number"|"mass", "min_m", "max_m", law keys} or {"sieve_fractions": [{"lower_m",
+// "upper_m", "mass_fraction"}, ...]} (always by mass, bounds from the table). Physical checks
+// (positive widths, contiguous intervals, fractions summing to 1) are solver::validate's.
+sv::UniformSize parse_uniform_size(Obj&, Ctx&) { return {}; }
+sv::NormalSize parse_normal_size(Obj& o, Ctx&) {
+  return {o.number("mean_m", kPositive, true).value_or(0.0), o.number("sd_m", kPositive, true).value_or(0.0)};
+}
+sv::LogNormalSize parse_lognormal_size(Obj& o, Ctx&) {
+  return {o.number("median_m", kPositive, true).value_or(0.0), o.number("sigma_ln", kPositive, true).value_or(0.0)};
+}
+sv::SieveTableSize parse_sieve_table(Obj& o, Ctx& c) {
+  sv::SieveTableSize t;
+  const json* rows = o.require("sieve_fractions");
+  if (rows == nullptr) return t;
+  if (!rows->is_array()) {
+    c.reader.add(o.at("sieve_fractions"), std::string("expected an array of intervals, got ") + rows->type_name());
+    return t;
+  }
+  for (std::size_t j = 0; j < rows->size(); ++j) {
+    Obj r(c.reader, &(*rows)[j], o.at("sieve_fractions") + "/" + std::to_string(j));
+    if (!r.valid()) continue;
+    sv::SieveFraction f;
+    f.lower_m = r.number("lower_m", kPositive, true).value_or(0.0);
+    f.upper_m = r.number("upper_m", kPositive, true).value_or(0.0);
+    f.mass_fraction = r.number("mass_fraction", kNonNegative, true).value_or(0.0);
+    r.finish();
+    t.fractions.push_back(f);
+  }
+  return t;
+}
+
+const std::vector<Alternative<sv::SizeLaw>>& size_law_table() {
+  static const std::vector<Alternative<sv::SizeLaw>> table{
+      alternative<sv::SizeLaw, sv::UniformSize>("uniform", &parse_uniform_size),
+      alternative<sv::SizeLaw, sv::NormalSize>("normal", &parse_normal_size),
+      alternative<sv::SizeLaw, sv::LogNormalSize>("lognormal", &parse_lognormal_size),
+      alternative<sv::SizeLaw, sv::SieveTableSize>("sieve_fractions", &parse_sieve_table),
+  };
+  return table;
+}
+
+struct BasisRow {
+  std::string_view keyword;
+  sv::SizeBasis basis;
+};
+constexpr BasisRow kBasisTable[] = {{"number", sv::SizeBasis::number}, {"mass", sv::SizeBasis::mass}};
+
+std::string_view basis_keyword(sv::SizeBasis basis) {
+  for (const BasisRow& row : kBasisTable)
+    if (row.basis == basis) return row.keyword;
+  throw std::logic_error("scene_json: size basis without a keyword row");
+}
+
+std::optional<sv::SizeDistribution> parse_distribution(Obj& o, Ctx& c) {
+  if (!o.valid()) return std::nullopt;
+  const std::optional<std::string> keyword =
+      o.has("distribution") ? o.string("distribution", true)
+                            : (o.has("sieve_fractions") ? std::optional<std::string>("sieve_fractions") : std::nullopt);
+  if (!keyword) {
+    if (!o.has("distribution")) c.reader.add(o.at("distribution"), "required: one of " + keyword_list(size_law_table()));
+    return std::nullopt;
+  }
+  const Alternative<sv::SizeLaw>* row = nullptr;
+  for (const auto& r : size_law_table())
+    if (r.keyword == *keyword) row = &r;
+  if (row == nullptr) {
+    c.reader.add(o.at("distribution"),
+                 "unknown distribution \"" + *keyword + "\"; expected one of: " + keyword_list(size_law_table()));
+    return std::nullopt;
+  }
+  sv::SizeDistribution d;
+  d.law = row->parse(o, c);
+  if (const auto* table = std::get_if<sv::SieveTableSize>(&d.law)) {
+    d.basis = sv::SizeBasis::mass;
+    for (const char* key : {"min_m", "max_m", "basis"})
+      if (o.has(key)) c.reader.add(o.at(key), "not used with sieve_fractions (the table gives bounds and basis)");
+    if (!table->fractions.empty()) {
+      d.min_m = table->fractions.front().lower_m;
+      d.max_m = table->fractions.back().upper_m;
+    }
+  } else {
+    d.min_m = o.number("min_m", kPositive, true).value_or(0.0);
+    d.max_m = o.number("max_m", kPositive, true).value_or(0.0);
+    if (auto basis = o.string("basis", true)) {
+      bool found = false;
+      for (const BasisRow& b : kBasisTable)
+        if (b.keyword == *basis) {
+          d.basis = b.basis;
+          found = true;
+        }
+      if (!found) c.reader.add(o.at("basis"), "unknown basis \"" + *basis + "\"; expected number or mass");
+    }
+  }
+  o.finish();
+  return d;
+}
+
+json distribution_to_json(const sv::SizeDistribution& d) {
+  json j = std::visit(Overloaded{
+                          [](const sv::UniformSize&) { return json::object(); },
+                          [](const sv::NormalSize& n) { return json{{"mean_m", n.mean_m}, {"sd_m", n.sd_m}}; },
+                          [](const sv::LogNormalSize& l) { return json{{"median_m", l.median_m}, {"sigma_ln", l.sigma_ln}}; },
+                          [](const sv::SieveTableSize& t) {
+                            json rows = json::array();
+                            for (const sv::SieveFraction& f : t.fractions)
+                              rows.push_back({{"lower_m", f.lower_m}, {"upper_m", f.upper_m}, {"mass_fraction", f.mass_fraction}});
+                            return json{{"sieve_fractions", std::move(rows)}};
+                          },
+                      },
+                      d.law);
+  j["distribution"] = keyword_of(size_law_table(), d.law);
+  if (!std::holds_alternative<sv::SieveTableSize>(d.law)) {
+    j["min_m"] = d.min_m;
+    j["max_m"] = d.max_m;
+    j["basis"] = basis_keyword(d.basis);
+  }
+  return j;
 }
 
 sv::SizeClass parse_class(Obj& o, Ctx& c) {
@@ -352,7 +532,18 @@ sv::SizeClass parse_class(Obj& o, Ctx& c) {
     if (name->empty()) c.reader.add(o.at("name"), "must not be empty");
     k.name = *name;
   }
-  k.diameter_m = o.number("diameter_m", kPositive, true).value_or(0.0);
+  if (o.has("diameter")) {
+    if (o.has("diameter_m")) c.reader.add(o.pointer(), "give exactly one of diameter_m or diameter, not both");
+    Obj d(c.reader, o.find("diameter"), o.at("diameter"));
+    k.distribution = parse_distribution(d, c);
+    // The class diameter is the distribution's mass median x50,3 (scene.h); while the distribution
+    // has problems (reported by solver::validate under .../diameter) a placeholder keeps the other
+    // checks quiet.
+    if (k.distribution)
+      k.diameter_m = sv::distribution_problems(*k.distribution).empty() ? sv::reference_diameter(*k.distribution) : 1.0;
+  } else {
+    k.diameter_m = o.number("diameter_m", kPositive, true).value_or(0.0);
+  }
   const bool has_count = o.has("count");
   const bool has_fraction = o.has("mass_fraction");
   if (has_count && has_fraction) {
@@ -720,6 +911,24 @@ sv::RunControl parse_run(Obj& o, Ctx& c) {
 }
 
 
+// "output": {"sieve_intervals_m": [edges ascending]} (solver/scene.h OutputSpec; order and
+// coverage are solver::validate's).
+sv::OutputSpec parse_output(Obj& o, Ctx& c) {
+  sv::OutputSpec out;
+  if (const json* edges = o.find("sieve_intervals_m")) {
+    const std::string pointer = o.at("sieve_intervals_m");
+    if (!edges->is_array()) {
+      c.reader.add(pointer, std::string("expected an array of interval edges in metres, got ") + edges->type_name());
+    } else {
+      for (std::size_t j = 0; j < edges->size(); ++j)
+        out.sieve_intervals_m.push_back(
+            read_number(c.reader, (*edges)[j], pointer + "/" + std::to_string(j), kPositive).value_or(0.0));
+    }
+  }
+  o.finish();
+  return out;
+}
+
 sv::Scene parse_structure(const json& document, Ctx& c) {
   sv::Scene s;
   Obj root(c.reader, &document, "");
@@ -748,6 +957,10 @@ sv::Scene parse_structure(const json& document, Ctx& c) {
     Obj o(c.reader, v, root.at("run"));
     if (o.valid()) s.run = parse_run(o, c);
   }
+  if (const json* v = root.find("output")) {
+    Obj o(c.reader, v, root.at("output"));
+    if (o.valid()) s.output = parse_output(o, c);
+  }
   s.gravity_m_s2 = root.number_or("gravity_m_s2", s.gravity_m_s2, kNonNegative);
   root.finish();
   return s;
@@ -767,7 +980,9 @@ json contact_to_json(const sv::ContactParams& p) {
 json particles_to_json(const sv::Particles& p) {
   json classes = json::array();
   for (const sv::SizeClass& k : p.classes) {
-    json c{{"name", k.name}, {"diameter_m", k.diameter_m}};
+    json c{{"name", k.name}};
+    if (k.distribution) c["diameter"] = distribution_to_json(*k.distribution);
+    else c["diameter_m"] = k.diameter_m;
     if (k.count) c["count"] = *k.count;
     if (k.mass_fraction) c["mass_fraction"] = *k.mass_fraction;
     json shape = std::visit(
@@ -803,12 +1018,25 @@ json particles_to_json(const sv::Particles& p) {
             return j;
           },
           [](const sv::ImportedPacking& imported) {
+            // Orientation and velocity columns only when some particle has them (so the canonical
+            // JSON and case key of a plain position packing stay as they were).
+            bool full = false;
+            for (const sv::PlacedParticle& q : imported.particles) {
+              const sv::PlacedParticle plain{q.id, q.size_class, q.diameter_m, q.x_m, q.y_m, q.z_m};
+              for (const auto field : kExtraFields) full = full || q.*field != plain.*field;
+            }
             json rows = json::array();
             for (const sv::PlacedParticle& q : imported.particles) {
-              rows.push_back(json::array({q.id, q.size_class + 1, q.diameter_m, q.x_m, q.y_m, q.z_m}));
+              json row = json::array({q.id, q.size_class + 1, q.diameter_m, q.x_m, q.y_m, q.z_m});
+              if (full)
+                for (const auto field : kExtraFields) row.push_back(q.*field);
+              rows.push_back(std::move(row));
             }
-            return json{{"source", imported.source}, {"columns", kPackingColumns}, {"particles", std::move(rows)}};
+            return json{{"source", imported.source},
+                        {"columns", full ? kPackingColumnsFull : kPackingColumns},
+                        {"particles", std::move(rows)}};
           },
+          [](const sv::StatePacking& state) { return json{{"source", state.source}, {"text", state.text}}; },
       },
       p.packing);
   packing["type"] = keyword_of(packing_table(), p.packing);
@@ -936,7 +1164,7 @@ solver::Scene parse_scene_text(std::string_view text, const ParseOptions& option
 }
 
 nlohmann::json scene_to_json(const solver::Scene& scene) {
-  return json{{"name", scene.name},
+  json j{{"name", scene.name},
               {"particles", particles_to_json(scene.particles)},
               {"material",
                {{"particle_particle", contact_to_json(scene.material.particle_particle)},
@@ -946,6 +1174,9 @@ nlohmann::json scene_to_json(const solver::Scene& scene) {
               {"motion", motion_to_json(scene.motion)},
               {"run", run_to_json(scene.run)},
               {"gravity_m_s2", scene.gravity_m_s2}};
+  // Omitted when empty, so that the canonical JSON (and case key) of existing scenes is unchanged.
+  if (!scene.output.sieve_intervals_m.empty()) j["output"] = {{"sieve_intervals_m", scene.output.sieve_intervals_m}};
+  return j;
 }
 
 nlohmann::json canonical_scene(const nlohmann::json& document, const ParseOptions& options) {

@@ -13,12 +13,20 @@
 //                   | {"type": "cuboid", "spheres_x": 2, "spheres_y": 2, "spheres_z": 2, "spacing_ratio": 1}
 //                   | {"type": "tetrahedron", "spacing_ratio": 1} | {"type": "dumbbell", "spacing_ratio": 1}
 //                   | {"type": "clump", "members": [{"offset_rel": [x, y, z], "radius_rel": r}, ...]}
+//                   instead of diameter_m, a size distribution (solver/scene.h SizeDistribution):
+//                   "diameter": {"distribution": "uniform"|"normal"|"lognormal", "basis": "number"|"mass",
+//                                "min_m", "max_m",  + normal: "mean_m", "sd_m"; lognormal: "median_m", "sigma_ln"}
+//                             | {"sieve_fractions": [{"lower_m", "upper_m", "mass_fraction"}, ...]}  (by mass)
 //       "packing": {"type": "random", "z_min_m": 5e-4, "z_max_m": 0.04,  optional (default random);
 //                   "min_gap_m": 5e-5, "max_attempts_per_particle": 100000}   z_max_m optional (= wall height)
 //                | {"type": "csv", "path": "G1_packing.csv"}             relative to ParseOptions::base_dir
 //                | {"type": "inline", "source": "G1_packing.csv",        what csv becomes in scene_to_json
 //                   "columns": ["id","type","d_m","x_m","y_m","z_m"],    columns optional (must match)
-//                   "particles": [[1, 3, 0.007, x, y, z], ...]} },       type = 1-based class index
+//                   "particles": [[1, 3, 0.007, x, y, z], ...]}          type = 1-based class index
+//                   (columns may add qw,qx,qy,qz,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s: all 16)
+//                | {"type": "state", "path": "bed.state"}               a saved bed (solver/saved_state.h)
+//                | {"type": "state", "source": "bed.state", "text": "..."}  what it becomes in scene_to_json
+//     },
 //     "material": {                                                       REQUIRED
 //       "particle_particle": {"restitution": 0.5, "friction": 0.5,        REQUIRED; all keys optional except
 //          "rolling_friction": 0, "tangential_stiffness_ratio": 0.2857,   exactly one of
@@ -41,6 +49,7 @@
 //             "resolution": "fixed" | "auto" | {"mode": "auto", "tolerance_max_abs_delta_r": 0.02,
 //                           "study": "sweep name", "pilot_seeds": 3, "pilot_time_s": 0.5}},
 //                           (jobs/analysis/auto_resolution.h; integrator and resolution omitted when default)
+//     "output": {"sieve_intervals_m": [0.002, 0.003, ...]},              optional: residuals per interval too
 //     "gravity_m_s2": 9.81 }                                              optional, >= 0
 // Defaults are the member initialisers of solver/scene.h. Unknown keys are errors.
 //
