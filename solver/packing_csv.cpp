@@ -26,9 +26,9 @@ constexpr Group kGroups[] = {
     {{"wx_rad_s", "wy_rad_s", "wz_rad_s", ""}, 3,
      {&PlacedParticle::wx_rad_s, &PlacedParticle::wy_rad_s, &PlacedParticle::wz_rad_s, nullptr}},
 };
-constexpr const char* kHeaderHelp =
-    "expected the header 'id,type,d_m,x_m,y_m,z_m' optionally followed by the groups 'qw,qx,qy,qz', "
-    "'vx_m_s,vy_m_s,vz_m_s', 'wx_rad_s,wy_rad_s,wz_rad_s'";
+constexpr const char* kHeader = "expected the header 'id,type,d_m,x_m,y_m,z_m'";
+constexpr const char* kGroupsHelp =
+    " followed only by the complete groups 'qw,qx,qy,qz', 'vx_m_s,vy_m_s,vz_m_s', 'wx_rad_s,wy_rad_s,wz_rad_s'";
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
@@ -92,6 +92,7 @@ ImportedPacking read_packing_csv(std::istream& in, const std::string& source_nam
     if (!header_seen) {
       bool ok = fields.size() >= kColumns.size();
       for (size_t k = 0; ok && k < kColumns.size(); ++k) ok = fields[k] == kColumns[k];
+      const bool base_ok = ok;
       size_t at = kColumns.size();
       bool used[std::size(kGroups)] = {};
       while (ok && at < fields.size()) {
@@ -107,7 +108,7 @@ ImportedPacking read_packing_csv(std::istream& in, const std::string& source_nam
           used[g] = ok = true;
         }
       }
-      if (!ok) fail(source_name, line_no, "", kHeaderHelp);
+      if (!ok) fail(source_name, line_no, "", std::string(kHeader) + (base_ok ? kGroupsHelp : ""));
       names.assign(fields.begin(), fields.end());
       header_seen = true;
       continue;
@@ -134,7 +135,7 @@ ImportedPacking read_packing_csv(std::istream& in, const std::string& source_nam
     p.size_class = static_cast<int>(type - 1);
     packing.particles.push_back(p);
   }
-  if (!header_seen) fail(source_name, line_no, "", std::string("missing header: ") + kHeaderHelp);
+  if (!header_seen) fail(source_name, line_no, "", "missing header 'id,type,d_m,x_m,y_m,z_m'");
   return packing;
 }
 

@@ -70,3 +70,41 @@ TEST(SolverPackingCsv, ErrorsNeverQuoteTheFile) {
 
 }  // namespace
 }  // namespace sievebench::solver
+
+namespace sievebench::solver {
+namespace {
+
+// Optional groups: orientation, velocity, angular velocity, in any group order.
+TEST(SolverPackingCsv, ReadsOrientationAndVelocityColumns) {
+  const auto p = parse(
+      "id,type,d_m,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,qw,qx,qy,qz,wx_rad_s,wy_rad_s,wz_rad_s\n"
+      "4,2,3e-3,0.001,0.002,0.01,0.5,-0.25,-1,0.5,0.5,0.5,0.5,10,20,30\n");
+  ASSERT_EQ(p.particles.size(), 1u);
+  const PlacedParticle& q = p.particles[0];
+  EXPECT_EQ(q.vx_m_s, 0.5);
+  EXPECT_EQ(q.vy_m_s, -0.25);
+  EXPECT_EQ(q.vz_m_s, -1.0);
+  EXPECT_EQ(q.qw, 0.5);
+  EXPECT_EQ(q.qz, 0.5);
+  EXPECT_EQ(q.wx_rad_s, 10.0);
+  EXPECT_EQ(q.wz_rad_s, 30.0);
+  // Without the groups the defaults stay: identity orientation, at rest.
+  const auto plain = parse("id,type,d_m,x_m,y_m,z_m\n1,1,3e-3,0,0,0.01\n");
+  EXPECT_EQ(plain.particles[0].qw, 1.0);
+  EXPECT_EQ(plain.particles[0].vz_m_s, 0.0);
+}
+
+TEST(SolverPackingCsv, IncompleteOrRepeatedGroupsAreHeaderErrors) {
+  const std::string expected =
+      "bed.csv:1: expected the header 'id,type,d_m,x_m,y_m,z_m' followed only by the complete groups "
+      "'qw,qx,qy,qz', 'vx_m_s,vy_m_s,vz_m_s', 'wx_rad_s,wy_rad_s,wz_rad_s'";
+  EXPECT_EQ(error_of("id,type,d_m,x_m,y_m,z_m,qw,qx,qy\n"), expected);
+  EXPECT_EQ(error_of("id,type,d_m,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,vx_m_s,vy_m_s,vz_m_s\n"), expected);
+  EXPECT_EQ(error_of("id,type,d_m,x_m,y_m,z_m,colour\n"), expected);
+  // A row shorter than its header names the first missing column.
+  EXPECT_EQ(error_of("id,type,d_m,x_m,y_m,z_m,qw,qx,qy,qz\n1,1,3e-3,0,0,0.01,1,0\n"),
+            "bed.csv:2: column 'qy': expected 10 columns, got 8");
+}
+
+}  // namespace
+}  // namespace sievebench::solver
