@@ -3,15 +3,14 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "bench/g2_scene.h"
-#include "bench/gauge.h"
+#include "jobs/documents/gauge_scene.h"
 
 int main(int argc, char** argv) {
   using namespace sievebench;
-  solver::Scene scene = bench::g2_scene();
+  solver::Scene scene = jobs::gauge_scene("g2");
   if (argc > 1) scene.run.simulated_time_s = std::atof(argv[1]);
   if (argc > 2) scene.run.seed = std::strtoull(argv[2], nullptr, 10);
-  const bench::BenchReport rep = bench::run_gauge(scene);
+  const jobs::GaugeReport rep = jobs::run_gauge(scene);
   const auto& r = rep.result;
   for (const auto& c : r.classes)
     std::printf("class %-6s sieve %.4g mm  d_v %.4g mm  spheres/particle %d  m %.4g kg  n0 %d  M0 %.4g g\n",

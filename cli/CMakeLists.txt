@@ -35,5 +35,5 @@ add_executable(sievebench
   table.cpp
   work_runner.cpp)
 target_include_directories(sievebench PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(sievebench PRIVATE sievebench::jobs sievebench::slurm sievebench_bench_scenes CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(sievebench PRIVATE sievebench::jobs sievebench::slurm CLI11::CLI11 nlohmann_json::nlohmann_json
                       sievebench_version sievebench_warnings)

@@ -1,6 +1,7 @@
-// `sievebench bench g1|g2 [--json]`: the gauge-scene benchmark (BENCHMARKS.md). Runs the settle and the
-// vibrated phase of a gauge scene and prints wall and CPU seconds for each, particle-steps/s, and
-// the remaining fraction per class at 0.25, 0.5, 1, 1.5, 2, 3 s next to the reference band.
+// `sievebench bench g1|g2|g3 [--threads N] [--json]`: the gauge-scene benchmark (BENCHMARKS.md). Runs
+// the settle and the vibrated phase of a gauge scene (embedded data, jobs/documents/gauge_scene.h)
+// with N threads and prints wall and CPU seconds for each, particle-steps/s, and the remaining
+// fraction per class at 0.25, 0.5, 1, 1.5, 2, 3 s (those within the run) next to G1's reference band.
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -9,11 +10,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bench/g1_scene.h"
-#include "bench/g2_scene.h"
-#include "bench/gauge.h"
 #include "cli/command.h"
 #include "cli/run_output.h"
+#include "jobs/documents/gauge_scene.h"
 #include "sievebench/version.h"
 
 namespace sievebench::cli {
@@ -25,7 +24,7 @@ std::string time_key(double t_s) {
   return key.str();
 }
 
-nlohmann::json report_json(const std::string& scene_name, const bench::BenchReport& r) {
+nlohmann::json report_json(const std::string& scene_name, int threads, const jobs::GaugeReport& r) {
   nlohmann::json fractions = nlohmann::json::object();
   for (std::size_t k = 0; k < r.result.classes.size(); ++k) {
     nlohmann::json per_time = nlohmann::json::object();
@@ -44,13 +43,14 @@ nlohmann::json report_json(const std::string& scene_name, const bench::BenchRepo
           {"sphere_steps", r.sphere_steps},
           {"sphere_steps_per_s", r.sphere_steps_per_s},
           {"steps", r.steps},
+          {"threads", threads},
           {"dt_s", r.result.diagnostics.dt_s},
           {"neighbor_rebuilds", r.neighbor_rebuilds},
           {"max_overlap_ratio", r.max_overlap_ratio},
           {"remaining_fraction", fractions}};
 }
 
-void print_report(const std::string& scene_name, const bench::BenchReport& r, std::ostream& out) {
+void print_report(const std::string& scene_name, const jobs::GaugeReport& r, std::ostream& out) {
   out << "gauge scene " << scene_name << " (" << kGitHash << "), stop: "
       << stop_reason_name(r.stop_reason) << "\n"
       << std::fixed << std::setprecision(2) << "settle   wall " << r.settle_wall_s << " s, CPU "
@@ -59,7 +59,7 @@ void print_report(const std::string& scene_name, const bench::BenchReport& r, st
       << std::scientific << std::setprecision(3) << "particle-steps " << double(r.particle_steps)
       << ", " << r.particle_steps_per_s << " particle-steps/s (vibrated, per CPU second)\n\n"
       << std::fixed << std::setprecision(3);
-  const auto& band = bench::g1_reference_band();
+  const auto& band = jobs::g1_reference_band();
   out << std::setw(6) << "t_s";
   for (const auto& c : r.result.classes) out << std::setw(10) << c.name;
   if (scene_name == "g1") out << "   reference band (LIGGGHTS, G1.md): fines | near";
@@ -84,18 +84,23 @@ Action setup_bench(CLI::App& app) {
   struct Options {
     std::string scene;
     bool json = false;
+    int threads = 1;
   };
   auto o = std::make_shared<Options>();
   app.add_option("SCENE", o->scene,
-                 "gauge scene: g1 (spheres) or g2 (G1 with dumbbell fines, tetrahedral near-size)")
+                 "gauge scene: g1 (spheres), g2 (G1 with dumbbell fines, tetrahedral near-size) or g3 "
+                 "(G1 on 16x the deck area with 16x the inventory, 20960 spheres, 0.5 s vibrated)")
       ->required()
-      ->check(CLI::IsMember({"g1", "g2"}));
+      ->check(CLI::IsMember(jobs::gauge_scene_names()));
+  app.add_option("--threads", o->threads, "threads of the run (results do not depend on it; docs/threading.md)")
+      ->check(CLI::Range(1, solver::kMaxThreads));
   app.add_flag("--json", o->json, "print one JSON object (for scripts comparing runs)");
   return [o]() {
-    const bench::BenchReport report =
-        bench::run_gauge(o->scene == "g1" ? bench::g1_scene() : bench::g2_scene());
+    solver::Scene scene = jobs::gauge_scene(o->scene);
+    scene.run.threads = o->threads;
+    const jobs::GaugeReport report = jobs::run_gauge(scene);
     if (o->json) {
-      std::cout << report_json(o->scene, report).dump(2) << "\n";
+      std::cout << report_json(o->scene, o->threads, report).dump(2) << "\n";
     } else {
       print_report(o->scene, report, std::cout);
     }

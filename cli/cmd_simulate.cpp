@@ -1,4 +1,4 @@
-// `sievebench simulate SCENE.json [--out CSV] [--vtk DIR] [--db PATH]`: one DEM run without storing
+// `sievebench simulate SCENE.json [--out CSV] [--vtk DIR] [--db PATH] [--threads N]`: one DEM run without storing
 // it. A scene with "run": {"resolution": "auto"} is resolved first (jobs/analysis/auto_resolution.h): from the
 // stored study it names (in --db) or by a pilot study; the choice and why are printed.
 #include <filesystem>
@@ -26,6 +26,7 @@ Action setup_simulate(CLI::App& app) {
     std::string vtk;
     std::string db = "sievebench.db";
     bool quiet = false;
+    int threads = 0;  // 0: the scene's /run/threads
   };
   auto o = std::make_shared<Options>();
   app.add_option("SCENE", o->scene, "scene JSON file (see `sievebench scene --example`)")
@@ -36,8 +37,11 @@ Action setup_simulate(CLI::App& app) {
   app.add_flag("--quiet", o->quiet, "no progress line");
   app.add_option("--db", o->db, "database holding the study named by /run/resolution/study (read-only)")
       ->default_str("./sievebench.db");
+  app.add_option("--threads", o->threads, "threads of the run, overriding /run/threads (same result for every count)")
+      ->check(CLI::Range(1, solver::kMaxThreads));
   return [o]() {
     solver::Scene scene = load_scene_file(o->scene);
+    if (o->threads > 0) scene.run.threads = o->threads;
     ProgressLine progress("simulate", !o->quiet && ProgressLine::is_terminal());
     solver::RunHooks hooks;
     hooks.on_progress = [&progress](const solver::Progress& p) {

@@ -3,6 +3,7 @@
 // a second signal kills them (their jobs are recorded as crashed and retried).
 // `--backend slurm --shared-dir DIR [...]`: the queued jobs run as Slurm array tasks instead
 // (jobs/execution/slurm/slurm_work.h); a stop signal leaves the submitted tasks running.
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -79,6 +80,11 @@ Action setup_work(CLI::App& app) {
       return jobs::slurm::run_slurm_work(*so, install_stop_handlers().count, std::cout, std::cerr);
     }
     o->progress = !*q;
+    // Threads of a run ("run": {"threads": N}) are capped at cores / workers, so that -j x threads does
+    // not oversubscribe the machine; an OMP_THREAD_LIMIT the user set is kept (docs/threading.md).
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const std::string limit = std::to_string(std::max(1u, cores / static_cast<unsigned>(o->workers)));
+    ::setenv("OMP_THREAD_LIMIT", limit.c_str(), 0);
     return run_work(*o);
   };
 }

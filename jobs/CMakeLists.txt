@@ -22,10 +22,23 @@ target_link_libraries(sievebench_jobs_io
   PUBLIC sievebench::solver nlohmann_json::nlohmann_json
   PRIVATE OpenSSL::Crypto sievebench_warnings)
 
+# Gauge scenes (documents/gauge_scene.h) embedded at configure time; re-run when a file changes.
+set(GAUGE_SCENE_FILES g1.json g2.json g3.json G1_packing.csv)
+set(GAUGE_FILE_ENTRIES "")
+foreach(f IN LISTS GAUGE_SCENE_FILES)
+  set(path ${CMAKE_CURRENT_SOURCE_DIR}/documents/gauge_scenes/${f})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${path})
+  file(READ ${path} text)
+  string(APPEND GAUGE_FILE_ENTRIES "    {\"${f}\", R\"sievebench_data(${text})sievebench_data\"},\n")
+endforeach()
+configure_file(documents/gauge_scene_data.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/gauge_scene_data.cpp @ONLY)
+
 add_library(sievebench_jobs_documents STATIC
   documents/convert.cpp
   documents/design.cpp
   documents/example_scene.cpp
+  documents/gauge_scene.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/gauge_scene_data.cpp
   documents/liggghts_export.cpp
   documents/scene_json.cpp
   documents/sweep_spec.cpp)

@@ -19,4 +19,6 @@ add_library(sievebench_solver STATIC
 )
 add_library(sievebench::solver ALIAS sievebench_solver)
 target_include_directories(sievebench_solver PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sievebench_solver PUBLIC Eigen3::Eigen PRIVATE sievebench_warnings)
+# OpenMP (GCC's libgomp) for the threaded force evaluation (docs/threading.md).
+find_package(OpenMP REQUIRED)
+target_link_libraries(sievebench_solver PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX sievebench_warnings)

@@ -12,6 +12,11 @@ namespace sievebench::solver {
 
 namespace {
 
+// Start of chunk t of T over [0, n): contiguous, ordered, sizes differ by at most one.
+int chunk_begin(int n, int T, int t) {
+  return static_cast<int>(static_cast<long long>(n) * t / T);
+}
+
 std::string fmt(double v) {
   std::ostringstream os;
   os.precision(3);
@@ -53,6 +58,7 @@ Engine::Engine(const Scene& scene, const std::vector<PlacedParticle>& particles)
 
   dt_ = resolve_time_step(scene.run, material_.min_contact_time_s);
   integrator_ = make_integrator(scene.run.integrator);
+  set_threads(scene.run.threads);
   const double g = scene.gravity_m_s2, alpha = scene.deck.inclination_rad;
   gravity_ = Vec3(g * std::sin(alpha), 0.0, -g * std::cos(alpha));
   half_length_ = 0.5 * scene.deck.length_m;
@@ -158,11 +164,66 @@ void Engine::flag(int particle_id, const std::string& cause) {
   instability_ = Instability{t_, particle_id, cause};
 }
 
+void Engine::set_spatial_sort(int every_rebuilds, int min_free_spheres) {
+  sort_every_ = std::max(0, every_rebuilds);
+  sort_min_ = std::max(0, min_free_spheres);
+}
+
+// Stable counting sort of the free spheres by cell key (cy * nx + cx) * nz + cz, cells of edge
+// 2 r_max + skin over their bounding box (as NeighborList::build, so one cell's spheres and its
+// neighbour cells' are close in memory): a column of cells is contiguous, neighbouring columns are
+// nz cells apart. Members stay in place (bodies keep their member ranges).
+void Engine::sort_spheres() {
+  const int nf = n_free_, n = state_.size();
+  if (nf < 2) return;
+  const auto& x = state_.x;
+  Vec3 lo = x[0], hi = x[0];
+  double r_max = 0.0;
+  for (int i = 0; i < nf; ++i) {
+    lo = lo.cwiseMin(x[i]);
+    hi = hi.cwiseMax(x[i]);
+    r_max = std::max(r_max, state_.radius[i]);
+  }
+  const double cell = 2.0 * r_max + skin_;
+  const long long cap = 8LL * nf + 64;
+  int dims[3];
+  for (int d = 0; d < 3; ++d)
+    dims[d] = std::max(1, static_cast<int>(std::min(1.0e6, std::floor((hi[d] - lo[d]) / cell))));
+  while (static_cast<long long>(dims[0]) * dims[1] * dims[2] > cap)
+    for (int d = 0; d < 3; ++d) dims[d] = std::max(1, dims[d] / 2);
+  const int n_cells = dims[0] * dims[1] * dims[2];
+  auto coord = [&](int i, int d) {
+    return std::min(dims[d] - 1, static_cast<int>((x[i][d] - lo[d]) * (dims[d] / std::max(hi[d] - lo[d], 1e-300))));
+  };
+  sort_key_.resize(nf);
+  sort_count_.assign(n_cells + 1, 0);
+  for (int i = 0; i < nf; ++i) {
+    sort_key_[i] = (coord(i, 1) * dims[0] + coord(i, 0)) * dims[2] + coord(i, 2);
+    ++sort_count_[sort_key_[i] + 1];
+  }
+  for (int c = 0; c < n_cells; ++c) sort_count_[c + 1] += sort_count_[c];
+  new_to_old_.resize(n);
+  for (int i = 0; i < nf; ++i) new_to_old_[sort_count_[sort_key_[i]]++] = i;
+  bool identity = true;
+  for (int i = 0; i < nf && identity; ++i) identity = new_to_old_[i] == i;
+  if (identity) return;
+  for (int i = nf; i < n; ++i) new_to_old_[i] = i;
+  old_to_new_.resize(n);
+  for (int k = 0; k < n; ++k) old_to_new_[new_to_old_[k]] = k;
+  state_.permute(new_to_old_);
+  neighbors_.permute(old_to_new_);
+  const Removal reorder{old_to_new_, nf, nullptr};
+  std::visit([&](auto& integ) { scheme_compact(integ, reorder); }, integrator_);
+  ++sorts_;
+}
+
 void Engine::rebuild() {
+  if (sort_every_ > 0 && n_free_ >= sort_min_ && neighbors_.builds() % sort_every_ == 0) sort_spheres();
   state_.x_build = state_.x;
   neighbors_.build(state_.x, state_.radius, state_.size_class, n_classes_, skin_,
                    bodies_.size() > 0 ? &state_.body : nullptr);
   need_rebuild_ = false;
+  pairs_indexed_ = false;
 }
 
 void Engine::remove_passed() {
@@ -173,13 +234,17 @@ void Engine::remove_passed() {
   if (!any) return;
   old_to_new_.assign(n, -1);
   int kept = 0;
+  const size_t first_removed = removed_.size();
   for (int i = 0; i < n_free_; ++i) {
     if (state_.x[i].z() < z_pass_) {
-      removed_.push_back({state_.id[i], state_.size_class[i], t_, state_.deck_onsets[i]});
+      removed_.push_back({state_.id[i], state_.size_class[i], t_, state_.deck_onsets[i], state_.origin[i]});
     } else {
       old_to_new_[i] = kept++;
     }
   }
+  // Reported in the original order of the spheres, whatever the spatial reordering did.
+  std::sort(removed_.begin() + static_cast<std::ptrdiff_t>(first_removed), removed_.end(),
+            [](const RemovedParticle& a, const RemovedParticle& b) { return a.origin < b.origin; });
   const int free_kept = kept;
   if (nb > 0) {
     body_old_to_new_.assign(nb, -1);
@@ -194,6 +259,7 @@ void Engine::remove_passed() {
     }
   }
   neighbors_.remove(old_to_new_);
+  pairs_indexed_ = false;
   const Removal removal{old_to_new_, n_free_, nb > 0 ? &body_old_to_new_ : nullptr};
   std::visit([&](auto& integ) { scheme_compact(integ, removal); }, integrator_);
   state_.compact(old_to_new_);
@@ -209,7 +275,20 @@ void Engine::step() {
   removed_.clear();
   if (instability_) return;
   const bool clumps = bodies_.size() > 0;
-  double max_d2 = std::visit([&](auto& integ) { return sphere_first_half(integ, state_, n_free_, dt_); }, integrator_);
+  // Velocity Verlet's sphere kicks in chunks when threaded (per-sphere updates; the max and the first
+  // bad index are combined in chunk order: the serial values).
+  const bool threaded_kicks = threads_ > 1 && std::holds_alternative<VelocityVerlet>(integrator_);
+  double max_d2 = 0.0;
+  if (threaded_kicks) {
+    const int nt = threads_, nf = n_free_;
+    kick_max_.assign(nt, 0.0);
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+    for (int t = 0; t < nt; ++t)
+      kick_max_[t] = first_half_range(state_, chunk_begin(nf, nt, t), chunk_begin(nf, nt, t + 1), dt_);
+    for (const double d2 : kick_max_) max_d2 = d2 > max_d2 ? d2 : max_d2;
+  } else {
+    max_d2 = std::visit([&](auto& integ) { return sphere_first_half(integ, state_, n_free_, dt_); }, integrator_);
+  }
   if (clumps)
     max_d2 = std::max(max_d2, std::visit([&](auto& integ) { return body_first_half(integ, bodies_, state_, dt_); },
                                          integrator_));
@@ -218,8 +297,19 @@ void Engine::step() {
   if (need_rebuild_ || max_d2 > 0.25 * skin_ * skin_) rebuild();
   forces();
   const double limit2 = speed_limit_ * speed_limit_;
-  const int bad =
-      std::visit([&](auto& integ) { return sphere_second_half(integ, state_, n_free_, dt_, limit2); }, integrator_);
+  int bad = -1;
+  if (threaded_kicks) {
+    const int nt = threads_, nf = n_free_;
+    kick_bad_.assign(nt, -1);
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+    for (int t = 0; t < nt; ++t)
+      kick_bad_[t] = second_half_range(state_, chunk_begin(nf, nt, t), chunk_begin(nf, nt, t + 1), dt_, limit2);
+    for (const int b : kick_bad_)
+      if (bad < 0) bad = b;
+  } else {
+    bad = std::visit([&](auto& integ) { return sphere_second_half(integ, state_, n_free_, dt_, limit2); },
+                     integrator_);
+  }
   if (bad >= 0) {
     const double s = std::sqrt(state_.v[bad].squaredNorm() +
                                state_.omega[bad].squaredNorm() * state_.radius[bad] * state_.radius[bad]);
@@ -244,23 +334,46 @@ void Engine::forces() {
              tangential_laws_, rolling_laws_);
 }
 
+void Engine::set_threads(int n) { threads_ = std::max(1, n); }
+
+// Pair lists per sphere for the threaded gather: pairs (i, .) are the rows of the sorted pair list,
+// pairs (., j) are listed per j in pair-list order (a counting sort by j).
+void Engine::index_pairs() {
+  const auto& pairs = neighbors_.pairs();
+  const int n = state_.size(), np = static_cast<int>(pairs.size());
+  row_start_.assign(n + 1, 0);
+  col_start_.assign(n + 1, 0);
+  for (const PairEntry& e : pairs) {
+    ++row_start_[e.i + 1];
+    ++col_start_[e.j + 1];
+  }
+  for (int i = 0; i < n; ++i) {
+    row_start_[i + 1] += row_start_[i];
+    col_start_[i + 1] += col_start_[i];
+  }
+  col_pairs_.resize(np);
+  col_fill_.assign(col_start_.begin(), col_start_.end() - 1);
+  for (int k = 0; k < np; ++k) col_pairs_[col_fill_[pairs[k].j]++] = k;
+  pairs_indexed_ = true;
+}
+
+// Forces for the current state. Serial (threads_ == 1) the pair loop accumulates into both spheres
+// as it goes. Threaded (docs/threading.md) it runs in three passes whose result is bitwise the
+// serial one for every thread count: (1) pair forces into pair_cf_ (pairs split in contiguous chunks;
+// each pair touches only its own history); (2) per sphere, the sum over its pairs in exactly the
+// serial order -- the pairs (k, i), k < i, by k (all precede the row of i in the sorted list), then
+// the row (i, j) by j -- followed by its walls; (3) per body, its members. The worst overlap is
+// reduced per chunk and combined in chunk order, pairs before walls, as the serial scan meets them.
 template <class N, class T, class R>
 void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& tangential,
                             const std::vector<R>& rolling) {
   ParticleState& p = state_;
   const int n = p.size();
-  for (int i = 0; i < n_free_; ++i) {
-    p.force[i] = p.mass[i] * gravity_;
-    p.torque[i].setZero();
-  }
-  for (int i = n_free_; i < n; ++i) {
-    p.force[i].setZero();
-    p.torque[i].setZero();
-  }
-  double worst = max_overlap_ratio_;
-  int worst_index = -1;
+  const int nt = threads_;
+  WorstOverlap worst{max_overlap_ratio_, -1};
 
-  for (PairEntry& e : neighbors_.pairs()) {
+  // Contact of pair e for the current state: updates its history and touching flag; false when apart.
+  auto pair_contact = [&](PairEntry& e, ContactForce& cf, double& ratio) {
     const int i = e.i, j = e.j;
     const Vec3 d = p.x[i] - p.x[j];
     const double rs = p.radius[i] + p.radius[j];
@@ -270,29 +383,23 @@ void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& 
         e.touching = 0;
         e.history.setZero();
       }
-      continue;
+      return false;
     }
     const double dist = std::sqrt(d2);
     const ContactPoint cp{dist > 0.0 ? Vec3(d / dist) : Vec3(Vec3::UnitZ()), rs - dist};
     const ContactGeometry g = sphere_sphere_geometry(cp, p.x[i], p.radius[i], p.v[i], p.omega[i], p.radius[j], p.v[j],
                                                      p.omega[j], material_.particle_particle[e.kind].m_eff);
     e.touching = 1;
-    const ContactForce cf = contact_force(normal[e.kind], tangential[e.kind], rolling[e.kind], g, dt_, e.history);
-    p.force[i] += cf.force;
-    p.force[j] -= cf.force;
-    p.torque[i] += cf.torque_i;
-    p.torque[j] += cf.torque_j;
-    const double ratio = cp.overlap / (2.0 * std::min(p.radius[i], p.radius[j]));
-    if (ratio > worst) {
-      worst = ratio;
-      worst_index = i;
-    }
-  }
+    cf = contact_force(normal[e.kind], tangential[e.kind], rolling[e.kind], g, dt_, e.history);
+    ratio = cp.overlap / (2.0 * std::min(p.radius[i], p.radius[j]));
+    return true;
+  };
 
   const DeckKinematics dk = deck_state();
   const Vec3 X = dk.displacement, V = dk.velocity;
-  FeatureContact fc[kMaxDeckContacts + 5];
-  for (int i = 0; i < n; ++i) {
+  // Deck, side-wall and blanking-plate contacts of sphere i, added to its force and torque.
+  auto wall_contacts = [&](int i, WorstOverlap& w) {
+    FeatureContact fc[kMaxDeckContacts + 5];
     const Vec3 rel = p.x[i] - X;
     const double r = p.radius[i];
     int m = 0;
@@ -311,7 +418,7 @@ void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& 
     if (m == 0) {
       ws.n = 0;
       p.on_deck[i] = 0;
-      continue;
+      return;
     }
     if (deck_touch && !p.on_deck[i]) ++p.deck_onsets[i];
     p.on_deck[i] = deck_touch ? 1 : 0;
@@ -354,19 +461,16 @@ void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& 
         next.history[next.n] = hist;
         ++next.n;
       }
-      const double ratio = fc[c].contact.overlap / (2.0 * r);
-      if (ratio > worst) {
-        worst = ratio;
-        worst_index = i;
-      }
+      w.take(fc[c].contact.overlap / (2.0 * r), i);
     }
     ws = next;
-  }
+  };
+
   // Clumps: member forces summed into the body; torque about the centre of mass,
   //   T = sum_i [(x_i - X) x F_i + T_i],
   // with T_i the member's torque about its own centre from the contact forces at the contact points
   // (lever r_i - delta/2 along -n), so that sum = sum_c (x_c - X) x F_c + rolling torques.
-  for (int k = 0; k < bodies_.size(); ++k) {
+  auto body_forces = [&](int k) {
     Vec3 f = bodies_.mass[k] * gravity_, t = Vec3::Zero();
     bool on = false;
     for (int m = 0, i = bodies_.first[k]; m < bodies_.members(k); ++m, ++i) {
@@ -378,11 +482,77 @@ void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& 
     bodies_.torque[k] = t;
     if (on && !bodies_.on_deck[k]) ++bodies_.deck_onsets[k];
     bodies_.on_deck[k] = on ? 1 : 0;
+  };
+
+  auto& pairs = neighbors_.pairs();
+  if (nt == 1) {
+    for (int i = 0; i < n_free_; ++i) {
+      p.force[i] = p.mass[i] * gravity_;
+      p.torque[i].setZero();
+    }
+    for (int i = n_free_; i < n; ++i) {
+      p.force[i].setZero();
+      p.torque[i].setZero();
+    }
+    for (PairEntry& e : pairs) {
+      ContactForce cf;
+      double ratio = 0.0;
+      if (!pair_contact(e, cf, ratio)) continue;
+      p.force[e.i] += cf.force;
+      p.force[e.j] -= cf.force;
+      p.torque[e.i] += cf.torque_i;
+      p.torque[e.j] += cf.torque_j;
+      worst.take(ratio, e.i);
+    }
+    for (int i = 0; i < n; ++i) wall_contacts(i, worst);
+    for (int k = 0; k < bodies_.size(); ++k) body_forces(k);
+  } else {
+    if (!pairs_indexed_) index_pairs();
+    const int np = static_cast<int>(pairs.size());
+    pair_cf_.resize(np);
+    worst_parts_.assign(2 * nt, WorstOverlap{max_overlap_ratio_, -1});
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+    for (int t = 0; t < nt; ++t) {
+      WorstOverlap w{max_overlap_ratio_, -1};
+      for (int k = chunk_begin(np, nt, t), end = chunk_begin(np, nt, t + 1); k < end; ++k) {
+        double ratio = 0.0;
+        if (pair_contact(pairs[k], pair_cf_[k], ratio)) w.take(ratio, pairs[k].i);
+      }
+      worst_parts_[t] = w;
+    }
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+    for (int t = 0; t < nt; ++t) {
+      WorstOverlap w{max_overlap_ratio_, -1};
+      for (int i = chunk_begin(n, nt, t), end = chunk_begin(n, nt, t + 1); i < end; ++i) {
+        Vec3 f = i < n_free_ ? Vec3(p.mass[i] * gravity_) : Vec3(Vec3::Zero());
+        Vec3 tq = Vec3::Zero();
+        for (int c = col_start_[i]; c < col_start_[i + 1]; ++c) {
+          const int k = col_pairs_[c];
+          if (!pairs[k].touching) continue;
+          f -= pair_cf_[k].force;
+          tq += pair_cf_[k].torque_j;
+        }
+        for (int k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+          if (!pairs[k].touching) continue;
+          f += pair_cf_[k].force;
+          tq += pair_cf_[k].torque_i;
+        }
+        p.force[i] = f;
+        p.torque[i] = tq;
+        wall_contacts(i, w);
+      }
+      worst_parts_[nt + t] = w;
+    }
+    const int nb = bodies_.size();
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (int k = 0; k < nb; ++k) body_forces(k);
+    for (const WorstOverlap& w : worst_parts_)
+      if (w.index >= 0) worst.take(w.ratio, w.index);
   }
-  if (worst_index >= 0) {
-    max_overlap_ratio_ = worst;
-    if (2.0 * worst > kUnstableOverlapRatio && !instability_)
-      flag(p.id[worst_index], "overlap " + fmt(2.0 * worst) + " of radius > " + fmt(kUnstableOverlapRatio));
+  if (worst.index >= 0) {
+    max_overlap_ratio_ = worst.ratio;
+    if (2.0 * worst.ratio > kUnstableOverlapRatio && !instability_)
+      flag(p.id[worst.index], "overlap " + fmt(2.0 * worst.ratio) + " of radius > " + fmt(kUnstableOverlapRatio));
   }
 }
 

@@ -47,12 +47,30 @@ namespace sievebench::solver {
 
 inline constexpr double kUnstableOverlapRatio = 0.25;   // of the smaller radius
 inline constexpr double kSpeedLimitFactor = 10.0;
+// Spatial reordering (Engine::set_spatial_sort): every 10th rebuild, from 4096 free spheres on (G1's
+// 1310 spheres fit the L2 cache in any order and keep their packing order, hence their results).
+inline constexpr int kSortEveryRebuilds = 10;
+inline constexpr int kSortMinSpheres = 4096;
 
 struct RemovedParticle {
   int particle_id = 0;
   int size_class = 0;
   double t_s = 0.0;
   int deck_contacts = 0;
+  int origin = 0;    // ParticleState::origin of a free sphere (the reporting order); 0 for a clump
+};
+
+// Worst overlap ratio seen so far and the sphere it belongs to (-1: none above the start value).
+// Combined in evaluation order with a strict '>', so every chunking keeps the first of equal maxima.
+struct WorstOverlap {
+  double ratio = 0.0;
+  int index = -1;
+  void take(double r, int i) {
+    if (r > ratio) {
+      ratio = r;
+      index = i;
+    }
+  }
 };
 
 class Engine {
@@ -103,6 +121,17 @@ class Engine {
   std::int64_t neighbor_rebuilds() const { return neighbors_.builds(); }
   const MaterialTable& material() const { return material_; }
   const Vec3& gravity() const { return gravity_; }
+  // Threads of the force evaluation (from RunControl::threads; docs/threading.md). Any count gives
+  // bitwise the same state as one thread; OMP_THREAD_LIMIT caps the threads actually started.
+  int threads() const { return threads_; }
+  void set_threads(int n);
+  // Spatial reordering of the free spheres (memory locality, as LAMMPS's atom_modify sort): at every
+  // `every_rebuilds`-th neighbour-list build, when at least `min_free_spheres` free spheres remain,
+  // they are sorted by linked cell (columns of cells, y then x then z). Results depend on the
+  // schedule only through the summation order of forces (round-off); outputs keep the original
+  // order (ParticleState::origin). Default kSortEveryRebuilds / kSortMinSpheres; every = 0: never.
+  void set_spatial_sort(int every_rebuilds, int min_free_spheres);
+  std::int64_t spatial_sorts() const { return sorts_; }
   int n_classes() const { return n_classes_; }
   // Translational + rotational kinetic energy of the particles in the simulation [J].
   double kinetic_energy() const;
@@ -115,6 +144,8 @@ class Engine {
   void rebuild();
   void sync_members();
   void flag(int particle_id, const std::string& cause);
+  void index_pairs();
+  void sort_spheres();
 
   ParticleState state_;
   BodyState bodies_;
@@ -146,6 +177,17 @@ class Engine {
   std::vector<RemovedParticle> removed_;
   std::vector<int> old_to_new_;
   std::optional<Instability> instability_;
+  // Threaded force evaluation (compute_forces): pair forces, per-sphere pair index, worst overlaps.
+  int threads_ = 1;
+  int sort_every_ = kSortEveryRebuilds, sort_min_ = kSortMinSpheres;
+  std::int64_t sorts_ = 0;
+  std::vector<int> sort_key_, sort_count_, new_to_old_;
+  bool pairs_indexed_ = false;
+  std::vector<ContactForce> pair_cf_;
+  std::vector<int> row_start_, col_start_, col_pairs_, col_fill_;
+  std::vector<WorstOverlap> worst_parts_;
+  std::vector<double> kick_max_;
+  std::vector<int> kick_bad_;
 };
 
 // Default Verlet skin when the scene gives none: 0.25 of the smallest sphere or member diameter (G1: 0.75 mm; CPU

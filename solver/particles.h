@@ -33,6 +33,9 @@ struct ParticleState {
   std::vector<int> deck_onsets;       // contact onsets with the deck surface (see Engine)
   std::vector<std::uint8_t> on_deck;  // touched the deck surface in the last force evaluation
   std::vector<WallSlots> walls;
+  // Index of the sphere at creation (add order): spatial reordering (Engine::rebuild) permutes the
+  // free spheres, outputs list spheres in origin order (the order of the packing).
+  std::vector<int> origin;
 
   int size() const { return static_cast<int>(x.size()); }
 
@@ -53,6 +56,7 @@ struct ParticleState {
     deck_onsets.push_back(0);
     on_deck.push_back(0);
     walls.emplace_back();
+    origin.push_back(static_cast<int>(origin.size()));
   }
 
   // A member sphere of body `b` (body mass m).
@@ -70,9 +74,24 @@ struct ParticleState {
         if (old_to_new[k] >= 0) a[old_to_new[k]] = a[k];
       a.resize(static_cast<size_t>(kept(old_to_new)));
     };
-    squeeze(x), squeeze(v), squeeze(omega), squeeze(force), squeeze(torque), squeeze(x_build);
-    squeeze(radius), squeeze(mass), squeeze(inv_mass), squeeze(inv_inertia);
-    squeeze(id), squeeze(size_class), squeeze(body), squeeze(deck_onsets), squeeze(on_deck), squeeze(walls);
+    for_each_array(squeeze);
+  }
+
+  // Reorders: the sphere at old index new_to_old[k] moves to index k (a permutation of [0, size())).
+  void permute(const std::vector<int>& new_to_old) {
+    auto gather = [&](auto& a) {
+      auto out = a;
+      for (size_t k = 0; k < new_to_old.size(); ++k) out[k] = a[new_to_old[k]];
+      a.swap(out);
+    };
+    for_each_array(gather);
+  }
+
+  template <class F>
+  void for_each_array(F&& f) {
+    f(x), f(v), f(omega), f(force), f(torque), f(x_build);
+    f(radius), f(mass), f(inv_mass), f(inv_inertia);
+    f(id), f(size_class), f(body), f(deck_onsets), f(on_deck), f(walls), f(origin);
   }
 
  private:

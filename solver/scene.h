@@ -254,6 +254,8 @@ struct AutoResolution {
   double pilot_time_s = 0.0;                // >= 0 s
 };
 
+inline constexpr int kMaxThreads = 1024;
+
 struct RunControl {
   double settle_time_s = 0.3;       // deck at rest on a blanking plate at the underside
   double simulated_time_s = 3.0;    // vibrated time after the blanking plate is removed at t = 0
@@ -270,6 +272,9 @@ struct RunControl {
   // Unset: run as given (the default). Set: resolve with jobs::resolve_auto before the run.
   std::optional<AutoResolution> resolution;
   IntegratorKind integrator = IntegratorKind::velocity_verlet;
+  // Threads of the run (solver/engine.h; docs/threading.md): every thread count gives bitwise the
+  // same result, so this only sets speed. 1..kMaxThreads.
+  int threads = 1;
 };
 
 struct Scene {

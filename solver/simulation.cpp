@@ -1,6 +1,8 @@
 #include "solver/simulation.h"
 
+#include <algorithm>
 #include <chrono>
+#include <numeric>
 #include <ctime>
 
 #include "solver/engine.h"
@@ -39,11 +41,15 @@ Frame capture_frame(const Engine& engine, double t_s) {
   Frame f;
   f.t_s = t_s;
   const auto& p = engine.state();
-  f.id = p.id;
-  f.size_class = p.size_class;
-  f.radius_m = p.radius;
+  // Spheres in their original order (ParticleState::origin: free spheres may have been reordered).
+  std::vector<int> order(static_cast<size_t>(p.size()));
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int c) { return p.origin[a] < p.origin[c]; });
   const BodyState& b = engine.bodies();
-  for (int i = 0; i < p.size(); ++i) {
+  for (const int i : order) {
+    f.id.push_back(p.id[i]);
+    f.size_class.push_back(p.size_class[i]);
+    f.radius_m.push_back(p.radius[i]);
     f.x_m.push_back(p.x[i].x());
     f.y_m.push_back(p.x[i].y());
     f.z_m.push_back(p.x[i].z());

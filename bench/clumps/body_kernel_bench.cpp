@@ -12,7 +12,7 @@
 #include <random>
 #include <vector>
 
-#include "bench/g2_scene.h"
+#include "jobs/documents/gauge_scene.h"
 #include "solver/integrate/velocity_verlet.h"
 #include "solver/shape/shape_properties.h"
 
@@ -26,7 +26,7 @@ struct Population {
 };
 
 Population g2_population(bool force_split) {
-  const Scene s = sievebench::bench::g2_scene();
+  const Scene s = sievebench::jobs::gauge_scene("g2");
   const double rho = s.particles.density_kg_m3;
   Population out;
   std::vector<ShapeProperties> props;

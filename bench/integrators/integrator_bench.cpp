@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/g1_scene.h"
+#include "jobs/documents/gauge_scene.h"
 #include "bench/integrators/single_contact.h"
 #include "solver/integrate/integrator.h"
 #include "solver/simulation.h"
@@ -49,7 +49,7 @@ struct Row {
 double cost_ns_per_particle_step(solver::IntegratorKind kind) {
   std::vector<double> samples;
   for (int r = 0; r < 3; ++r) {
-    solver::Scene s = bench::g1_scene();
+    solver::Scene s = jobs::gauge_scene("g1");
     s.run.settle_time_s = 0.05;
     s.run.simulated_time_s = 0.05;
     s.run.integrator = kind;

@@ -16,7 +16,7 @@ repo="$(cd "$here/../.." && pwd)"
 bin="${1:-$repo/build/cli/sievebench}"
 work="${2:-./g1_side_by_side}"
 skin="${3:-5e-4}"
-scene="$repo/bench/g1_scene.json"
+scene="$repo/jobs/documents/gauge_scenes/g1.json"
 
 [[ -x "$bin" ]] || { echo "error: sievebench binary not found: $bin" >&2; exit 1; }
 command -v liggghts >/dev/null || { echo "error: liggghts not installed (apt-get install liggghts)" >&2; exit 1; }
@@ -30,7 +30,7 @@ TIMEFORMAT="%R %U %S"
 echo "== LIGGGHTS: liggghts -in in.sievebench (serial) =="
 { time (cd "$work/liggghts" && liggghts -in in.sievebench -log log.liggghts -echo none > screen.txt 2>&1); } \
   2> "$work/liggghts_time.txt"
-echo "== sievebench: simulate g1_scene.json =="
+echo "== sievebench: simulate g1.json =="
 { time "$bin" simulate "$scene" --out "$work/sievebench_residual.csv" --quiet > "$work/sievebench_summary.txt"; } \
   2> "$work/sievebench_time.txt"
 echo "load average after the runs: $(cut -d' ' -f1-3 /proc/loadavg)"

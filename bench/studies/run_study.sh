@@ -14,7 +14,7 @@ J=${4:-2}
 HERE=$(cd "$(dirname "$0")" && pwd)
 cd "$OUT"
 case "$KIND" in
-  g1) "$BIN" scene --check "$HERE/../g1_scene.json" > base.json ;;
+  g1) "$BIN" scene --check "$HERE/../../jobs/documents/gauge_scenes/g1.json" > base.json ;;
   stability) "$BIN" scene --example > base.json ;;
   *) echo "unknown study $KIND" >&2; exit 2 ;;
 esac

@@ -715,6 +715,7 @@ sv::RunControl parse_run(Obj& o, Ctx& c) {
     }
   }
   if (const json* res = o.find("resolution")) parse_resolution(*res, o.at("resolution"), r, c);
+  if (auto threads = o.integer("threads", 1, sv::kMaxThreads)) r.threads = static_cast<int>(*threads);
   o.finish();
   return r;
 }
@@ -888,6 +889,7 @@ json run_to_json(const sv::RunControl& r) {
                        {"study", a->study},
                        {"pilot_seeds", a->pilot_seeds},
                        {"pilot_time_s", a->pilot_time_s}};
+  if (r.threads != 1) j["threads"] = r.threads;  // omitted when 1 (the default), as the integrator
   return j;
 }
 

@@ -38,6 +38,7 @@
 //             "time_step": {"dt_s": 6.76e-6} | {"fraction_of_contact_time": 0.05},
 //             "allow_unsafe_time_step": false, "seed": 1, "neighbor_skin_m", "deletion_depth_m",
 //             "integrator": "velocity_verlet" | "forward_euler" | ... (solver/integrate/integrator.h),
+//             "threads": 1  (1..1024; threads of the run, docs/threading.md; omitted when 1),
 //             "resolution": "fixed" | "auto" | {"mode": "auto", "tolerance_max_abs_delta_r": 0.02,
 //                           "study": "sweep name", "pilot_seeds": 3, "pilot_time_s": 0.5}},
 //                           (jobs/analysis/auto_resolution.h; integrator and resolution omitted when default)

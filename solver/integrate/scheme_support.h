@@ -3,6 +3,7 @@
 // kinematics of a rigid body.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -14,24 +15,28 @@
 
 namespace sievebench::solver {
 
-// Removal maps of one Engine::remove_passed call: `spheres` maps old sphere indices to new ones (-1
-// = removed; free spheres [0, n_free_old) map into [0, n_free_new)), `bodies` old body indices to
-// new ones, or is null when the run has no bodies. Both monotone.
+// Index maps of one Engine::remove_passed call or spatial reordering (Engine::rebuild): `spheres` maps
+// old sphere indices to new ones (-1 = removed; free spheres [0, n_free_old) map into [0, n_free_new)),
+// `bodies` old body indices to new ones, or is null when no body moves (no bodies, or a reordering of
+// free spheres only). Injective on the kept indices; monotone for a removal, a permutation of the
+// free spheres for a reordering.
 struct Removal {
   const std::vector<int>& spheres;
   int n_free_old = 0;
   const std::vector<int>* bodies = nullptr;
 };
 
-// Keeps a[k] for map[k] >= 0 over k < n, in place (map monotone); a is resized to the kept count.
-// Arrays shorter than n (scheme state not yet started) are left alone.
+// Moves a[k] to a[map[k]] for map[k] >= 0 over k < n (map injective; a removal or a permutation); a
+// is resized to the kept count. Arrays shorter than n (scheme state not yet started) are left alone.
 template <class T>
 void squeeze(std::vector<T>& a, const std::vector<int>& map, int n) {
   if (static_cast<int>(a.size()) != n) return;
   int kept = 0;
+  for (int k = 0; k < n; ++k) kept += map[k] >= 0;
+  std::vector<T> out(static_cast<size_t>(kept));
   for (int k = 0; k < n; ++k)
-    if (map[k] >= 0) a[map[k]] = a[k], ++kept;
-  a.resize(static_cast<size_t>(kept));
+    if (map[k] >= 0) out[map[k]] = std::move(a[k]);
+  a.swap(out);
 }
 
 template <class... A>

@@ -22,11 +22,13 @@ namespace sievebench::solver {
 
 struct VelocityVerlet {};
 
-// Returns the largest squared displacement from x_build over all particles.
-inline double first_half(const VelocityVerlet&, ParticleState& p, int n, double dt) {
+// The sphere kernels over [begin, end): the whole range for one thread, a chunk for each of several
+// (Engine::step; per-sphere updates, so any chunking gives the same bits).
+// Returns the largest squared displacement from x_build over the range.
+inline double first_half_range(ParticleState& p, int begin, int end, double dt) {
   const double h = 0.5 * dt;
   double max_d2 = 0.0;
-  for (int i = 0; i < n; ++i) {
+  for (int i = begin; i < end; ++i) {
     p.v[i] += (h * p.inv_mass[i]) * p.force[i];
     p.omega[i] += (h * p.inv_inertia[i]) * p.torque[i];
     p.x[i] += dt * p.v[i];
@@ -36,18 +38,26 @@ inline double first_half(const VelocityVerlet&, ParticleState& p, int n, double 
   return max_d2;
 }
 
-// Returns the index of the first particle whose speed s = sqrt(|v|^2 + |w r|^2) (translation and
-// surface spin in quadrature) is not finite or not below sqrt(speed2_limit), or -1.
-inline int second_half(const VelocityVerlet&, ParticleState& p, int n, double dt, double speed2_limit) {
+// Returns the index of the first particle in the range whose speed s = sqrt(|v|^2 + |w r|^2)
+// (translation and surface spin in quadrature) is not finite or not below sqrt(speed2_limit), or -1.
+inline int second_half_range(ParticleState& p, int begin, int end, double dt, double speed2_limit) {
   const double h = 0.5 * dt;
   int bad = -1;
-  for (int i = 0; i < n; ++i) {
+  for (int i = begin; i < end; ++i) {
     p.v[i] += (h * p.inv_mass[i]) * p.force[i];
     p.omega[i] += (h * p.inv_inertia[i]) * p.torque[i];
     const double s2 = p.v[i].squaredNorm() + p.omega[i].squaredNorm() * (p.radius[i] * p.radius[i]);
     if (!(s2 < speed2_limit) && bad < 0) bad = i;
   }
   return bad;
+}
+
+inline double first_half(const VelocityVerlet&, ParticleState& p, int n, double dt) {
+  return first_half_range(p, 0, n, dt);
+}
+
+inline int second_half(const VelocityVerlet&, ParticleState& p, int n, double dt, double speed2_limit) {
+  return second_half_range(p, 0, n, dt, speed2_limit);
 }
 
 // Members of a body from its pose held in registers (X, V, w, R; offsets `off`, first member

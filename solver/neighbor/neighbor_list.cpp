@@ -96,6 +96,19 @@ void NeighborList::remove(const std::vector<int>& old_to_new) {
   pairs_.resize(out);
 }
 
+void NeighborList::permute(const std::vector<int>& old_to_new) {
+  for (PairEntry& e : pairs_) {
+    e.i = old_to_new[e.i];
+    e.j = old_to_new[e.j];
+    if (e.i > e.j) {
+      std::swap(e.i, e.j);
+      e.history = -e.history;
+    }
+  }
+  std::sort(pairs_.begin(), pairs_.end(),
+            [](const PairEntry& a, const PairEntry& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+}
+
 std::vector<std::pair<int, int>> brute_force_pairs(const std::vector<Vec3>& x, const std::vector<double>& radius,
                                                    double skin) {
   std::vector<std::pair<int, int>> out;

@@ -34,6 +34,12 @@ class NeighborList {
   // Drops pairs of removed particles and renumbers: old_to_new[k] = new index, or -1 if removed.
   void remove(const std::vector<int>& old_to_new);
 
+  // Renumbers after a permutation of the particles (old_to_new a permutation): a pair whose order
+  // flips becomes (j, i) with its history negated (the spring is j's displacement relative to i
+  // then: v_rel and the normal both change sign, contact_geometry.h); the list is sorted again, so
+  // that the next build keeps every history.
+  void permute(const std::vector<int>& old_to_new);
+
   std::vector<PairEntry>& pairs() { return pairs_; }
   const std::vector<PairEntry>& pairs() const { return pairs_; }
   std::int64_t builds() const { return builds_; }

@@ -8,18 +8,18 @@
 #   jobs/analysis  : documents, io (+ fitting, db); not charts, execution
 #   jobs/charts    : analysis and below; not execution
 #   jobs/execution : analysis and below (slurm/ inside); not charts
-#   cli     : jobs, db/records.h, CLI11, nlohmann-json (no sqlite3.h, no Ceres, no solver internals beyond jobs)
+#   cli     : jobs, db/records.h, CLI11, nlohmann-json (no sqlite3.h, no Ceres, no bench/, no solver internals beyond jobs)
 set(rules
   "solver|sqlite3\\.h|nlohmann/|ceres/|\"fitting/|\"db/|\"jobs/|\"cli/"
   "fitting|sqlite3\\.h|nlohmann/|\"solver/|\"db/|\"jobs/|\"cli/"
   "db|Eigen/|nlohmann/|ceres/|\"solver/|\"fitting/|\"jobs/|\"cli/"
-  "jobs|sqlite3\\.h|\"cli/"
+  "jobs|sqlite3\\.h|\"cli/|\"bench/"
   "jobs/io|\"jobs/documents/|\"jobs/analysis/|\"jobs/charts/|\"jobs/execution/|\"db/|\"fitting/"
   "jobs/documents|\"jobs/analysis/|\"jobs/charts/|\"jobs/execution/"
   "jobs/analysis|\"jobs/charts/|\"jobs/execution/"
   "jobs/charts|\"jobs/execution/"
   "jobs/execution|\"jobs/charts/"
-  "cli|sqlite3\\.h|ceres/|\"db/sqlite\\.h")
+  "cli|sqlite3\\.h|ceres/|\"db/sqlite\\.h|\"bench/")
 set(failures "")
 foreach(rule ${rules})
   string(REPLACE "|" ";" parts "${rule}")

@@ -10,3 +10,11 @@ sievebench_add_test(verification_integrator_free_fall_test LABELS verification S
 sievebench_add_test(verification_integrator_contact_test LABELS verification SOURCES integrator_contact_test.cpp LIBS sievebench::solver)
 sievebench_add_test(verification_integrator_rotation_test LABELS verification SOURCES integrator_rotation_test.cpp LIBS sievebench::solver)
 sievebench_add_test(verification_integrator_stability_test LABELS verification SOURCES integrator_stability_test.cpp LIBS sievebench::solver)
+
+# The same suites with threads on (docs/threading.md): the scenes of tests/solver/test_scenes.h run
+# with SIEVEBENCH_TEST_THREADS threads. Two suites with many-particle runs (clumps, bookkeeping).
+foreach(t verification_clump_test verification_run_bookkeeping_test)
+  gtest_discover_tests(${t} TEST_SUFFIX .threads2 DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS verification ENVIRONMENT SIEVEBENCH_TEST_THREADS=2
+                       WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()

@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "bench/g1_scene.h"
+#include "jobs/documents/gauge_scene.h"
 #include "jobs/io/problem.h"
 #include "jobs/documents/scene_json.h"
 #include "scene_equality.h"
@@ -82,7 +82,7 @@ TopFace top_face(const TriangleMesh& m) {
   return f;
 }
 
-solver::Deck g1_deck() { return bench::g1_scene().deck; }
+solver::Deck g1_deck() { return gauge_scene("g1").deck; }
 
 TEST(LiggghtsExport, G1DeckIsClosedManifoldWithHundredHoles) {
   const TriangleMesh m = deck_mesh(g1_deck());
@@ -229,7 +229,7 @@ std::vector<double> pair_values(const std::string& script, const std::string& ke
 }
 
 TEST(LiggghtsExport, G1ScriptCarriesPerPairCoefficientsOfDeriveMaterial) {
-  const solver::Scene s = bench::g1_scene();
+  const solver::Scene s = gauge_scene("g1");
   const LiggghtsExport e = export_liggghts(s);
   const std::string in = file_of(e, "in.sievebench");
   const solver::MaterialTable mat = solver::derive_material(s);
@@ -277,7 +277,7 @@ TEST(LiggghtsExport, G1ScriptCarriesPerPairCoefficientsOfDeriveMaterial) {
 }
 
 TEST(LiggghtsExport, RollingFrictionAndClippingSwitchTheModelOptions) {
-  solver::Scene s = bench::g1_scene();
+  solver::Scene s = gauge_scene("g1");
   s.material.particle_particle.rolling_friction = 0.1;
   s.material.clip_attractive_normal_force = true;
   const std::string in = file_of(export_liggghts(s), "in.sievebench");
@@ -303,7 +303,7 @@ std::vector<std::array<double, 6>> atoms_of(const std::string& data) {
 }
 
 TEST(LiggghtsExport, ImportedPackingIsExportedExactly) {
-  const solver::Scene s = bench::g1_scene();
+  const solver::Scene s = gauge_scene("g1");
   const auto atoms = atoms_of(file_of(export_liggghts(s), "particles.data"));
   const auto& placed = std::get<solver::ImportedPacking>(s.particles.packing).particles;
   ASSERT_EQ(atoms.size(), placed.size());
@@ -318,7 +318,7 @@ TEST(LiggghtsExport, ImportedPackingIsExportedExactly) {
 }
 
 TEST(LiggghtsExport, RandomPackingExportsTheSolversOwnRealisation) {
-  solver::Scene s = bench::g1_scene();
+  solver::Scene s = gauge_scene("g1");
   s.particles.packing = solver::RandomPacking{};
   s.run.seed = 7;
   const LiggghtsExport e = export_liggghts(s);
@@ -345,18 +345,18 @@ Problem single_problem(const solver::Scene& s, const LiggghtsExportOptions& o = 
 }
 
 TEST(LiggghtsExport, UnsupportedFeaturesNameTheirField) {
-  solver::Scene clump = bench::g1_scene();
+  solver::Scene clump = gauge_scene("g1");
   clump.particles.classes[1].shape = solver::RodShape{};
   clump.particles.packing = solver::RandomPacking{};
   EXPECT_EQ(single_problem(clump).pointer, "/particles/classes/1/shape");
 
-  solver::Scene circ = bench::g1_scene();
+  solver::Scene circ = gauge_scene("g1");
   circ.motion = solver::CircularMotion{};
   const Problem p = single_problem(circ);
   EXPECT_EQ(p.pointer, "/motion/type");
   EXPECT_NE(p.message.find("linear motion only"), std::string::npos);
 
-  solver::Scene round = bench::g1_scene();
+  solver::Scene round = gauge_scene("g1");
   round.deck.surface = solver::PunchedPlate{0.005, 0.001, solver::HoleShape::round, 0.0};
   LiggghtsExportOptions o;
   o.round_hole_segments = 30;
@@ -364,25 +364,26 @@ TEST(LiggghtsExport, UnsupportedFeaturesNameTheirField) {
 }
 
 TEST(LiggghtsExport, InvalidSceneIsRefusedWithSolverProblems) {
-  solver::Scene s = bench::g1_scene();
+  solver::Scene s = gauge_scene("g1");
   s.material.particle_wall.restitution = 1.5;
   const Problem p = single_problem(s);
   EXPECT_EQ(p.pointer, "/material/particle_wall/restitution");
 }
 
-TEST(LiggghtsExport, BenchG1SceneJsonIsTheG1Scene) {
-  const std::string dir = std::string(SIEVEBENCH_SOURCE_DIR) + "/bench";
-  std::ifstream f(dir + "/g1_scene.json");
-  ASSERT_TRUE(f) << "bench/g1_scene.json missing";
+// The gauge-scene file in the source tree (CSV packing beside it, read from disk) is the embedded
+// scene the benchmarks run (CSV written inline at load).
+TEST(LiggghtsExport, GaugeSceneFileIsTheEmbeddedG1Scene) {
+  const std::string dir = std::string(SIEVEBENCH_SOURCE_DIR) + "/jobs/documents/gauge_scenes";
+  std::ifstream f(dir + "/g1.json");
+  ASSERT_TRUE(f) << "jobs/documents/gauge_scenes/g1.json missing";
   std::stringstream text;
   text << f.rdbuf();
   ParseOptions o;
   o.base_dir = dir;
-  solver::Scene parsed = parse_scene_text(text.str(), o);
-  const solver::Scene expected = bench::g1_scene();
-  std::get<solver::ImportedPacking>(parsed.particles.packing).source =
-      std::get<solver::ImportedPacking>(expected.particles.packing).source;
+  const solver::Scene parsed = parse_scene_text(text.str(), o);
+  const solver::Scene expected = gauge_scene("g1");
   EXPECT_TRUE(parsed == expected);
+  EXPECT_EQ(std::get<solver::ImportedPacking>(expected.particles.packing).particles.size(), 1310u);
 }
 
 }  // namespace
