@@ -12,3 +12,6 @@ add_subdirectory(ranking)
 
 add_executable(g2_bench g2_bench.cpp)
 target_link_libraries(g2_bench PRIVATE sievebench_bench_scenes sievebench_warnings)
+
+add_executable(gauge_bench gauge_bench.cpp)
+target_link_libraries(gauge_bench PRIVATE sievebench_bench_scenes sievebench_warnings)

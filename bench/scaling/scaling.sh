@@ -3,10 +3,10 @@
 # fill height) on decks of a x G1's area with a x G1's inventory (1310 a spheres), a = 1 4 16 64,
 # settle 0.1 s (random sequential addition, the bed is still falling into place when the vibration
 # starts: the vibrated phase sees a dense bed) and a vibrated time that shrinks with size. Runs
-# `simulate` and prints the particle-steps/s of the vibrated phase (per CPU second) with the load.
-# Usage: bench/scaling/scaling.sh [SIEVEBENCH_BINARY=build/cli/sievebench] [THREADS=1] [FACTORS="1 4 16 64"]
+# gauge_bench on each and prints the particle-steps/s of the vibrated phase (per CPU second) with the load.
+# Usage: bench/scaling/scaling.sh [GAUGE_BENCH=build/bench/gauge_bench] [THREADS=1] [FACTORS="1 4 16 64"]
 set -euo pipefail
-BIN=${1:-build/cli/sievebench}
+BIN=${1:-build/bench/gauge_bench}
 THREADS=${2:-1}
 FACTORS=${3:-"1 4 16 64"}
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -24,10 +24,9 @@ for a in $FACTORS; do
       -e "s/\"settle_time_s\": 0.3/\"settle_time_s\": 0.1/; s/\"simulated_time_s\": 0.5/\"simulated_time_s\": $vib/" \
       "$TEMPLATE" > "$WORK/scene_$a.json"
   load=$(cut -d' ' -f1 /proc/loadavg)
-  line=$("$BIN" simulate "$WORK/scene_$a.json" --threads "$THREADS" --quiet | grep 'particle-steps/s')
-  # "settle W s wall / C s CPU; vibrate W s wall / C s CPU; P particle-steps, R particle-steps/s"
-  cpu=$(sed -E 's/.*vibrate ([^ ]+) s wall \/ ([^ ]+) s CPU.*/\2/' <<<"$line")
-  ps=$(sed -E 's/.* ([0-9.e+]+) particle-steps, .*/\1/' <<<"$line")
-  rate=$(sed -E 's/.*particle-steps, ([0-9.e+]+) particle-steps\/s.*/\1/' <<<"$line")
+  line=$("$BIN" "$WORK/scene_$a.json" "$THREADS")
+  cpu=$(sed -E 's/.* vibrate_cpu_s ([^ ]+) .*/\1/' <<<"$line")
+  ps=$(sed -E 's/.* particle_steps ([^ ]+) .*/\1/' <<<"$line")
+  rate=$(sed -E 's/.* particle_steps_per_cpu_s ([^ ]+) .*/\1/' <<<"$line")
   echo "$a $((1310 * a)) $side $vib $load $cpu $ps $rate"
 done
