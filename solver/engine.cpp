@@ -372,8 +372,10 @@ void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& 
   const int nt = threads_;
   WorstOverlap worst{max_overlap_ratio_, -1};
 
+  // The three bodies below are forced inline at both call sites (serial and threaded): left to GCC,
+  // a lambda called twice goes out of line and takes the Eigen kernels of the contact law with it.
   // Contact of pair e for the current state: updates its history and touching flag; false when apart.
-  auto pair_contact = [&](PairEntry& e, ContactForce& cf, double& ratio) {
+  auto pair_contact = [&](PairEntry& e, ContactForce& cf, double& ratio) __attribute__((always_inline)) {
     const int i = e.i, j = e.j;
     const Vec3 d = p.x[i] - p.x[j];
     const double rs = p.radius[i] + p.radius[j];
@@ -398,7 +400,7 @@ void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& 
   const DeckKinematics dk = deck_state();
   const Vec3 X = dk.displacement, V = dk.velocity;
   // Deck, side-wall and blanking-plate contacts of sphere i, added to its force and torque.
-  auto wall_contacts = [&](int i, WorstOverlap& w) {
+  auto wall_contacts = [&](int i, WorstOverlap& w) __attribute__((always_inline)) {
     FeatureContact fc[kMaxDeckContacts + 5];
     const Vec3 rel = p.x[i] - X;
     const double r = p.radius[i];
@@ -470,7 +472,7 @@ void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& 
   //   T = sum_i [(x_i - X) x F_i + T_i],
   // with T_i the member's torque about its own centre from the contact forces at the contact points
   // (lever r_i - delta/2 along -n), so that sum = sum_c (x_c - X) x F_c + rolling torques.
-  auto body_forces = [&](int k) {
+  auto body_forces = [&](int k) __attribute__((always_inline)) {
     Vec3 f = bodies_.mass[k] * gravity_, t = Vec3::Zero();
     bool on = false;
     for (int m = 0, i = bodies_.first[k]; m < bodies_.members(k); ++m, ++i) {

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Particle-steps/s against particle count on one core: G3's scene (G1's material, plate, motion and
 # fill height) on decks of a x G1's area with a x G1's inventory (1310 a spheres), a = 1 4 16 64,
-# settle 0.1 s (random sequential addition, the bed is still falling into place when the vibration
-# starts: the vibrated phase sees a dense bed) and a vibrated time that shrinks with size. Runs
+# settle 0.1 s and 0.05 s vibrated (random sequential addition from G1's fill height: every size sees
+# the same bed history per unit area, the bed still landing when the vibration starts). Runs
 # gauge_bench on each and prints the particle-steps/s of the vibrated phase (per CPU second) with the load.
 # Usage: bench/scaling/scaling.sh [GAUGE_BENCH=build/bench/gauge_bench] [THREADS=1] [FACTORS="1 4 16 64"]
 set -euo pipefail
@@ -17,7 +17,7 @@ echo "# $(date -u +%Y-%m-%dT%H:%MZ)  $(nproc) CPUs  threads $THREADS"
 echo "factor spheres deck_m vibrate_s load1 vibrate_cpu_s particle_steps particle_steps_per_s"
 for a in $FACTORS; do
   side=$(awk -v a="$a" 'BEGIN { printf "%.6g", 0.06 * sqrt(a) }')
-  vib=$(awk -v a="$a" 'BEGIN { t = 0.2 / sqrt(a); if (t < 0.05) t = 0.05; printf "%.3g", t }')
+  vib=0.05
   sed -e "s/\"count\": 15248/\"count\": $((953 * a))/; s/\"count\": 4512/\"count\": $((282 * a))/" \
       -e "s/\"count\": 1200/\"count\": $((75 * a))/" \
       -e "s/\"length_m\": 0.24, \"width_m\": 0.24/\"length_m\": $side, \"width_m\": $side/" \

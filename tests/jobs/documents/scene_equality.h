@@ -73,7 +73,7 @@ inline bool operator==(const RunControl& a, const RunControl& b) {
          a.output_interval_s == b.output_interval_s && a.time_step == b.time_step &&
          a.allow_unsafe_time_step == b.allow_unsafe_time_step && a.seed == b.seed &&
          a.neighbor_skin_m == b.neighbor_skin_m && a.deletion_depth_m == b.deletion_depth_m &&
-         a.integrator == b.integrator && a.resolution == b.resolution;
+         a.integrator == b.integrator && a.resolution == b.resolution && a.threads == b.threads;
 }
 inline bool operator==(const Scene& a, const Scene& b) {
   return a.name == b.name && a.particles == b.particles && a.material == b.material && a.deck == b.deck &&

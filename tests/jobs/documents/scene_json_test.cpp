@@ -563,6 +563,26 @@ TEST(SceneJsonIntegrator, UnknownOrMistypedNameIsRejectedWithThePointer) {
   EXPECT_EQ(problems[0].pointer, "/run/integrator");
 }
 
+// /run/threads (docs/threading.md): parsed and written back, omitted when 1 (the default) so that the
+// case key of a scene without the key is unchanged; out of range or not an integer: one problem at
+// /run/threads.
+TEST(SceneJsonThreads, ParsedWrittenBackAndOmittedWhenOne) {
+  json doc = example_scene_json();
+  EXPECT_EQ(parse_scene(doc).run.threads, 1);
+  EXPECT_FALSE(scene_to_json(parse_scene(doc))["run"].contains("threads"));
+  doc["run"]["threads"] = 4;
+  const Scene s = parse_scene(doc);
+  EXPECT_EQ(s.run.threads, 4);
+  EXPECT_EQ(scene_to_json(s)["run"]["threads"], 4);
+  EXPECT_EQ(parse_scene(scene_to_json(s)).run.threads, 4);
+  for (const json bad : {json(0), json(solver::kMaxThreads + 1), json(2.5), json("2")}) {
+    doc["run"]["threads"] = bad;
+    const auto problems = problems_of(doc);
+    ASSERT_EQ(problems.size(), 1u) << bad.dump() << pointers_of(problems);
+    EXPECT_EQ(problems[0].pointer, "/run/threads");
+  }
+}
+
 }  // namespace
 }  // namespace sievebench::jobs
 
