@@ -1,4 +1,4 @@
-// `sievebench simulate SCENE.json [--out CSV] [--vtk DIR] [--db PATH] [--save-state FILE
+// `sievebench simulate SCENE.json [--out CSV] [--vtk DIR] [--db PATH] [--threads N] [--save-state FILE
 // [--save-state-at-s T]]`: one DEM run without storing it. --save-state writes the bed
 // (solver/saved_state.h) when settling ends, or after the vibrated step nearest T > 0; a scene
 // continues from it with "packing": {"type": "state", "path": FILE}. A scene with "run": {"resolution": "auto"} is resolved first (jobs/analysis/auto_resolution.h): from the
@@ -33,6 +33,7 @@ Action setup_simulate(CLI::App& app) {
     bool quiet = false;
     std::string save_state;
     double save_state_at_s = 0.0;
+    int threads = 0;  // 0: the scene's /run/threads
   };
   auto o = std::make_shared<Options>();
   app.add_option("SCENE", o->scene, "scene JSON file (see `sievebench scene --example`)")
@@ -55,9 +56,12 @@ Action setup_simulate(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   app.add_option("--db", o->db, "database holding the study named by /run/resolution/study (read-only)")
       ->default_str("./sievebench.db");
+  app.add_option("--threads", o->threads, "threads of the run, overriding /run/threads (same result for every count)")
+      ->check(CLI::Range(1, solver::kMaxThreads));
   return [o]() {
     solver::Scene scene = load_scene_file(o->scene);
     print_scene_warnings(scene, o->scene, std::cerr);
+    if (o->threads > 0) scene.run.threads = o->threads;
     ProgressLine progress("simulate", !o->quiet && ProgressLine::is_terminal());
     solver::RunHooks hooks;
     hooks.on_progress = [&progress](const solver::Progress& p) {

@@ -16,3 +16,5 @@ sievebench_add_test(solver_sieve_size_test LABELS unit SOURCES sieve_size_test.c
 sievebench_add_test(solver_integrator_test LABELS unit SOURCES integrator_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_size_distribution_test LABELS unit SOURCES size_distribution_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_saved_state_test LABELS unit SOURCES saved_state_test.cpp LIBS sievebench::solver)
+sievebench_add_test(solver_threading_test LABELS unit SOURCES threading_test.cpp LIBS sievebench::solver)
+sievebench_add_test(solver_spatial_sort_test LABELS unit SOURCES spatial_sort_test.cpp LIBS sievebench::solver)
