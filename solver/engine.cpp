@@ -244,6 +244,25 @@ void Engine::restore_state(const SavedState& saved) {
   if (static_cast<int>(saved.spheres.size()) != n || static_cast<int>(saved.bodies.size()) != nb ||
       saved.free_spheres != n_free_)
     throw std::invalid_argument("saved state: sphere or body count does not match the scene's particles");
+  // A bed saved after spatial reordering (sort_spheres) lists its free spheres in that engine order:
+  // take it, so that the saved pair indices and the summation order carry over.
+  {
+    std::unordered_map<int, int> index_of_id;
+    for (int i = 0; i < n_free_; ++i) index_of_id.emplace(state_.id[i], i);
+    std::vector<int> new_to_old(static_cast<size_t>(n));
+    bool identity = true;
+    for (int i = 0; i < n; ++i) {
+      new_to_old[static_cast<size_t>(i)] = i;
+      if (i < n_free_) {
+        const auto it = index_of_id.find(saved.spheres[static_cast<size_t>(i)].id);
+        if (it == index_of_id.end())
+          throw std::invalid_argument("saved state: sphere " + std::to_string(i + 1) + " does not match the scene's layout");
+        new_to_old[static_cast<size_t>(i)] = it->second;
+      }
+      identity = identity && new_to_old[static_cast<size_t>(i)] == i;
+    }
+    if (!identity) state_.permute(new_to_old);
+  }
   for (int i = 0; i < n; ++i) {
     const SavedSphere& p = saved.spheres[static_cast<size_t>(i)];
     if (p.id != state_.id[i] || p.body != state_.body[i] || p.size_class != state_.size_class[i])
@@ -280,7 +299,10 @@ void Engine::restore_state(const SavedState& saved) {
   // Neighbour list of the saved build positions, then the springs of the touching pairs.
   const std::vector<Vec3> x = state_.x;
   state_.x = state_.x_build;
+  const int sort_every = sort_every_;
+  sort_every_ = 0;  // the saved order is kept for this build
   rebuild();
+  sort_every_ = sort_every;
   state_.x = x;
   auto& pairs = neighbors_.pairs();
   size_t at = 0;
