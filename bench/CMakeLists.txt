@@ -11,7 +11,7 @@ add_library(sievebench_bench_scenes STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/g1_packing_data.cpp
 )
 target_include_directories(sievebench_bench_scenes PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sievebench_bench_scenes PUBLIC sievebench::solver PRIVATE sievebench_warnings)
+target_link_libraries(sievebench_bench_scenes PUBLIC sievebench::solver PRIVATE sievebench_jobs_documents sievebench_warnings)
 
 add_executable(g1_bench g1_bench.cpp)
 target_link_libraries(g1_bench PRIVATE sievebench_bench_scenes sievebench_warnings)

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "bench/g1_packing_data.h"
-#include "solver/packing_csv.h"
+#include "jobs/documents/packing_csv.h"
 
 namespace sievebench::bench {
 
@@ -22,7 +22,7 @@ solver::Scene g1_scene() {
   s.particles.classes = {cls("fines", 3.0e-3, 953), cls("near", 4.5e-3, 282), cls("over", 7.0e-3, 75)};
   s.particles.density_kg_m3 = 2500.0;
   std::istringstream csv(kG1PackingCsv);
-  s.particles.packing = read_packing_csv(csv, "bench/data/G1_packing.csv");
+  s.particles.packing = jobs::read_packing_csv(csv, "bench/data/G1_packing.csv");
 
   ContactParams c;
   c.restitution = 0.5;

@@ -4,44 +4,12 @@
 #include <cmath>
 #include <set>
 
+#include "jobs/io/csv.h"
+
 namespace sievebench::cli {
 namespace {
 
-std::string trim(std::string s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::vector<std::string> split_fields(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char ch = line[i];
-    if (quoted) {
-      if (ch == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        cur += '"';
-        ++i;
-      } else if (ch == '"') {
-        quoted = false;
-      } else {
-        cur += ch;
-      }
-    } else if (ch == '"' && trim(cur).empty()) {
-      cur.clear();
-      quoted = true;
-    } else if (ch == ',') {
-      out.push_back(trim(cur));
-      cur.clear();
-    } else {
-      cur += ch;
-    }
-  }
-  out.push_back(trim(cur));
-  return out;
-}
+using jobs::CsvError;
 
 bool parse_double(const std::string& s, double& v) {
   if (s.empty()) return false;
@@ -54,42 +22,32 @@ bool parse_double(const std::string& s, double& v) {
 
 }  // namespace
 
-CsvError::CsvError(const std::string& source, int line, int column, const std::string& problem)
-    : std::runtime_error(source + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + problem),
-      line_(line),
-      column_(column) {}
-
 BatchCsv read_batch_csv(std::istream& in, const std::string& source) {
+  jobs::CsvReadOptions options;
+  options.trim = true;
+  options.comments = true;
+  const std::vector<jobs::CsvRecord> records = jobs::read_csv(in, source, options);
+  if (records.empty()) throw CsvError(source, 1, 0, "empty file: expected a header 't_s,<class>,...'");
   BatchCsv out;
-  std::string raw;
-  int line_no = 0;
-  bool have_header = false;
-  std::vector<std::string> header;
-  while (std::getline(in, raw)) {
-    ++line_no;
-    if (line_no == 1 && raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);
-    const std::string line = trim(raw);
-    if (line.empty() || line[0] == '#') continue;
-    const std::vector<std::string> fields = split_fields(line);
-    if (!have_header) {
-      header = fields;
-      if (header[0] != "t_s") {
-        throw CsvError(source, line_no, 1, "expected a header whose first column is 't_s' (time in seconds)");
-      }
-      if (header.size() < 2) throw CsvError(source, line_no, 0, "no class column after t_s");
-      std::set<std::string> seen;
-      for (std::size_t i = 1; i < header.size(); ++i) {
-        if (header[i].empty()) throw CsvError(source, line_no, static_cast<int>(i + 1), "empty class column name");
-        if (!seen.insert(header[i]).second) {
-          throw CsvError(source, line_no, static_cast<int>(i + 1),
-                         "duplicate class column name (same as an earlier column)");
-        }
-      }
-      out.class_names.assign(header.begin() + 1, header.end());
-      out.remaining.resize(out.class_names.size());
-      have_header = true;
-      continue;
+  const std::vector<std::string>& header = records.front().fields;
+  const int header_line = records.front().line;
+  if (header[0] != "t_s") {
+    throw CsvError(source, header_line, 1, "expected a header whose first column is 't_s' (time in seconds)");
+  }
+  if (header.size() < 2) throw CsvError(source, header_line, 0, "no class column after t_s");
+  std::set<std::string> seen;
+  for (std::size_t i = 1; i < header.size(); ++i) {
+    if (header[i].empty()) throw CsvError(source, header_line, static_cast<int>(i + 1), "empty class column name");
+    if (!seen.insert(header[i]).second) {
+      throw CsvError(source, header_line, static_cast<int>(i + 1),
+                     "duplicate class column name (same as an earlier column)");
     }
+  }
+  out.class_names.assign(header.begin() + 1, header.end());
+  out.remaining.resize(out.class_names.size());
+  for (std::size_t r = 1; r < records.size(); ++r) {
+    const std::vector<std::string>& fields = records[r].fields;
+    const int line_no = records[r].line;
     if (fields.size() != header.size()) {
       throw CsvError(source, line_no, 0,
                      "expected " + std::to_string(header.size()) + " fields, got " + std::to_string(fields.size()));
@@ -108,8 +66,7 @@ BatchCsv read_batch_csv(std::istream& in, const std::string& source) {
       }
     }
   }
-  if (!have_header) throw CsvError(source, line_no, 0, "empty file: expected a header 't_s,<class>,...'");
-  if (out.t_s.empty()) throw CsvError(source, line_no, 0, "no data rows after the header");
+  if (out.t_s.empty()) throw CsvError(source, records.back().line, 0, "no data rows after the header");
   return out;
 }
 

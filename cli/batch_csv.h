@@ -2,12 +2,12 @@
 //   t_s,<class 1>,<class 2>,...        header: first column t_s (seconds), then one column per class
 //   0,0.020,0.030                      amount of the class still on the screen at t_s: mass (any one
 //   0.5,0.012,0.027                    unit, e.g. kg) or fraction of its initial amount
-// Blank lines and lines starting with '#' are skipped; fields may be quoted ("fines"); a UTF-8 BOM
-// and CRLF line ends are accepted. Values must be finite numbers, t_s >= 0 and amounts >= 0.
+// Blank lines and lines starting with '#' are skipped; fields may be quoted ("fines", RFC 4180, read
+// with jobs/io/csv.h); a UTF-8 BOM and CRLF line ends are accepted. Values must be finite numbers,
+// t_s >= 0 and amounts >= 0.
 #pragma once
 
 #include <istream>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -19,19 +19,9 @@ struct BatchCsv {
   std::vector<std::vector<double>> remaining;    // remaining[class][row]
 };
 
-// Malformed input: what() is "<source>:<line>:<column>: <what was expected>" (1-based; column =
-// field index, 0 when the whole line is at fault). It never quotes the file's text: the file may
-// be any file the user named.
-class CsvError : public std::runtime_error {
- public:
-  CsvError(const std::string& source, int line, int column, const std::string& problem);
-  int line() const { return line_; }
-  int column() const { return column_; }
-
- private:
-  int line_, column_;
-};
-
+// Malformed input: jobs::CsvError, what() is "<source>:<line>:<column>: <what was expected>"
+// (1-based; column = field index, 0 when the whole line is at fault; a quoting error names only the
+// line). It never quotes the file's text: the file may be any file the user named.
 BatchCsv read_batch_csv(std::istream& in, const std::string& source_name);
 
 }  // namespace sievebench::cli

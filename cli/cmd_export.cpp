@@ -12,6 +12,7 @@
 #include "cli/command.h"
 #include "cli/table.h"
 #include "jobs/io/atomic_file.h"
+#include "jobs/io/csv.h"
 #include "jobs/execution/service.h"
 
 namespace sievebench::cli {
@@ -34,11 +35,11 @@ Action setup_export(CLI::App& app) {
       out << "run_id,job_id,sweep,case_key,seed,size_class,class_name,diameter_m,t_s,mass_kg,count,"
              "remaining_fraction,axes_json\n";
       s.for_each_residual_row(sweep, [&](const db::ResidualExportRow& r) {
-        out << r.run_id.value << ',' << r.job_id.value << ',' << csv_field(r.sweep_name) << ',' << r.case_key << ','
-            << r.seed << ',' << r.size_class << ',' << csv_field(r.class_name) << ',' << r.diameter_m << ',' << r.t_s
+        out << r.run_id.value << ',' << r.job_id.value << ',' << jobs::csv_field(r.sweep_name) << ',' << r.case_key << ','
+            << r.seed << ',' << r.size_class << ',' << jobs::csv_field(r.class_name) << ',' << r.diameter_m << ',' << r.t_s
             << ',' << r.mass_kg << ',' << r.count << ',';
         if (r.remaining_fraction) out << *r.remaining_fraction;
-        out << ',' << csv_field(r.axes_json) << '\n';
+        out << ',' << jobs::csv_field(r.axes_json) << '\n';
         ++n;
       });
     };

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "jobs/io/atomic_file.h"
+#include "jobs/io/csv.h"
 
 namespace sievebench::cli {
 namespace {
@@ -30,7 +31,8 @@ const char* stop_reason_name(solver::StopReason reason) {
 void write_residual_csv(const solver::RunResult& result, std::ostream& out) {
   out << "t_s";
   for (const auto& c : result.classes) {
-    out << ',' << c.name << "_mass_kg," << c.name << "_count," << c.name << "_fraction";
+    out << ',' << jobs::csv_field(c.name + "_mass_kg") << ',' << jobs::csv_field(c.name + "_count") << ','
+        << jobs::csv_field(c.name + "_fraction");
   }
   out << ",kinetic_energy_j\n";
   for (const auto& s : result.samples) {

@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "jobs/io/csv.h"
+
 namespace sievebench::cli {
 
 void add_format_option(CLI::App& app, Format& format) {
@@ -33,16 +35,6 @@ std::string cell_text(const Cell& cell, bool exact) {
     std::string operator()(const std::string& v) const { return v; }
   };
   return std::visit(V{exact}, cell);
-}
-
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"') out += '"';
-    out += ch;
-  }
-  return out + "\"";
 }
 
 namespace {
@@ -92,8 +84,7 @@ TableWriter::TableWriter(std::vector<std::string> columns, Format format, std::o
     : columns_(std::move(columns)), format_(format), out_(out), buffer_rows_(buffer_rows) {
   switch (format_) {
     case Format::csv:
-      for (std::size_t i = 0; i < columns_.size(); ++i) out_ << (i ? "," : "") << csv_field(columns_[i]);
-      out_ << "\n";
+      jobs::write_csv_record(out_, columns_);
       break;
     case Format::json: break;
     case Format::table:
@@ -132,10 +123,12 @@ void TableWriter::flush_buffer() {
 
 void TableWriter::row(const std::vector<Cell>& cells) {
   switch (format_) {
-    case Format::csv:
-      for (std::size_t i = 0; i < cells.size(); ++i) out_ << (i ? "," : "") << csv_field(cell_text(cells[i], true));
-      out_ << "\n";
+    case Format::csv: {
+      std::vector<std::string> fields;
+      for (const Cell& c : cells) fields.push_back(cell_text(c, true));
+      jobs::write_csv_record(out_, fields);
       break;
+    }
     case Format::json: {
       // Byte for byte what nlohmann::json::array().dump(2) writes for the whole array.
       nlohmann::json obj = nlohmann::json::object();

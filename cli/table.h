@@ -64,7 +64,4 @@ std::string display_text(const std::string& s);
 
 std::string cell_text(const Cell& cell, bool exact = false);
 
-// One CSV field (RFC 4180): quoted, with doubled quotes, when it holds a comma, quote or newline.
-std::string csv_field(const std::string& s);
-
 }  // namespace sievebench::cli

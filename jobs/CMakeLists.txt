@@ -13,6 +13,7 @@ find_package(OpenSSL REQUIRED)
 add_library(sievebench_jobs_io STATIC
   io/atomic_file.cpp
   io/canonical.cpp
+  io/csv.cpp
   io/input_file.cpp
   io/json_reader.cpp
   io/json_text.cpp
@@ -27,6 +28,7 @@ add_library(sievebench_jobs_documents STATIC
   documents/design.cpp
   documents/example_scene.cpp
   documents/liggghts_export.cpp
+  documents/packing_csv.cpp
   documents/scene_json.cpp
   documents/sweep_spec.cpp)
 target_link_libraries(sievebench_jobs_documents

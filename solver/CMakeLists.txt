@@ -7,7 +7,6 @@ add_library(sievebench_solver STATIC
   insertion.cpp
   material.cpp
   neighbor/neighbor_list.cpp
-  packing_csv.cpp
   shape/mass_properties.cpp
   shape/rotor_symmetry.cpp
   shape/shape_library.cpp

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "jobs/charts/chart_table.h"
+#include "jobs/io/csv.h"
 #include "jobs/io/json_reader.h"
 
 namespace sievebench::jobs {
@@ -145,14 +146,14 @@ StabilityChartInput stability_input(const Study& study, const std::string& x_axi
 }
 
 ParetoChartInput pareto_input_from_csv(std::string_view csv_text, const std::string& source) {
-  std::vector<std::vector<std::string>> records;
+  std::vector<CsvRecord> records;
   try {
-    records = parse_csv(csv_text);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(source + ": " + e.what());
+    records = read_csv(csv_text, source);
+  } catch (const CsvError& e) {
+    throw std::invalid_argument(e.what());
   }
   if (records.empty()) throw std::invalid_argument(source + ": empty CSV (need a header label,cost_cpu_s,error)");
-  const std::vector<std::string>& header = records.front();
+  const std::vector<std::string>& header = records.front().fields;
   const auto find = [&](const std::string& name, bool required) -> int {
     for (std::size_t i = 0; i < header.size(); ++i) {
       if (header[i] == name) return static_cast<int>(i);
@@ -169,8 +170,8 @@ ParetoChartInput pareto_input_from_csv(std::string_view csv_text, const std::str
   in.stem = "pareto_" + file_stem_token(stem.empty() ? source : stem);
   in.title = "accuracy vs cost: " + source;
   for (std::size_t r = 1; r < records.size(); ++r) {
-    const auto& rec = records[r];
-    const int line = static_cast<int>(r) + 1;
+    const auto& rec = records[r].fields;
+    const int line = records[r].line;
     const auto cell = [&](int col) -> std::string {
       if (col < 0) return {};
       if (static_cast<std::size_t>(col) >= rec.size()) {

@@ -1,5 +1,5 @@
-// The data table of a chart: what is plotted, written beside the image as CSV (RFC 4180, header row,
-// "\n" line ends). Every column name carries its unit suffix (t_s, cost_cpu_s; no suffix for
+// The data table of a chart: what is plotted, written beside the image as CSV (jobs/io/csv.h: RFC 4180
+// quoting, header row, "\n" line ends). Every column name carries its unit suffix (t_s, cost_cpu_s; no suffix for
 // dimensionless fractions and ranks). Cells are text; an empty cell is a missing value (NaN), which
 // gnuplot skips and pandas reads as NaN.
 #pragma once
@@ -26,14 +26,6 @@ struct ChartTable {
 // Shortest text that reads back to the same double; "" for NaN and infinities (missing).
 std::string csv_number(double v);
 
-// One CSV field: quoted (with doubled quotes) when it holds a comma, quote, CR or LF.
-std::string csv_quote(std::string_view field);
-
 std::string to_csv(const ChartTable& table);
-
-// RFC 4180 records of `text` (quoted fields, doubled quotes, CRLF or LF line ends; a final line end
-// is optional; blank lines are skipped). std::invalid_argument with the line number for an
-// unterminated quote or text after a closing quote.
-std::vector<std::vector<std::string>> parse_csv(std::string_view text);
 
 }  // namespace sievebench::jobs

@@ -19,7 +19,7 @@
 #include "jobs/io/json_reader.h"
 #include "jobs/io/json_text.h"
 #include "solver/integrate/integrator.h"
-#include "solver/packing_csv.h"
+#include "jobs/documents/packing_csv.h"
 #include "solver/shape/shape_library.h"
 #include "solver/shape/shape_properties.h"
 #include "solver/simulation.h"
@@ -273,7 +273,7 @@ sv::ImportedPacking parse_csv_packing(Obj& o, Ctx& c) {
   if (file.is_relative() && !c.options.base_dir.empty()) file = c.options.base_dir / file;
   try {
     std::istringstream in(read_input_file(file, "packing CSV", kMaxCsvInputBytes));
-    packing = sv::read_packing_csv(in, *path);
+    packing = read_packing_csv(in, *path);
   } catch (const InputFileError& e) {
     c.reader.add(pointer, e.what());
     return packing;

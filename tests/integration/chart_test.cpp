@@ -18,6 +18,7 @@
 #include "jobs/charts/chart_residual.h"
 #include "jobs/charts/chart_table.h"
 #include "jobs/charts/gnuplot.h"
+#include "jobs/io/csv.h"
 #include "jobs/analysis/ranking.h"
 #include "jobs/analysis/study.h"
 #include "tests/integration/process_harness.h"
@@ -35,7 +36,8 @@ struct Csv {
 };
 
 Csv read_csv(const std::string& text) {
-  auto records = jobs::parse_csv(text);
+  std::vector<std::vector<std::string>> records;
+  for (jobs::CsvRecord& r : jobs::read_csv(text, "chart.csv")) records.push_back(std::move(r.fields));
   Csv c;
   if (records.empty()) return c;
   for (std::size_t i = 0; i < records[0].size(); ++i) c.col[records[0][i]] = i;

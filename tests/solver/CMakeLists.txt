@@ -3,7 +3,6 @@ sievebench_add_test(solver_deck_motion_test LABELS unit SOURCES deck_motion_test
 sievebench_add_test(solver_collide_test LABELS unit SOURCES collide_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_contact_laws_test LABELS unit SOURCES contact_laws_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_neighbor_list_test LABELS unit SOURCES neighbor_list_test.cpp LIBS sievebench::solver)
-sievebench_add_test(solver_packing_csv_test LABELS unit SOURCES packing_csv_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_validate_test LABELS unit SOURCES validate_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_insertion_test LABELS unit SOURCES insertion_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_engine_test LABELS unit SOURCES engine_test.cpp LIBS sievebench::solver)

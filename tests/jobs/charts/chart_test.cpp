@@ -23,6 +23,7 @@
 #include "jobs/charts/chart_study.h"
 #include "jobs/charts/chart_table.h"
 #include "jobs/charts/gnuplot.h"
+#include "jobs/io/csv.h"
 
 namespace sievebench::jobs {
 namespace {
@@ -58,11 +59,11 @@ TEST(ChartTable, CsvQuotesOnlyWhereNeededAndRoundTrips) {
   EXPECT_EQ(t.rows[1][2], "say \"hi\" then  ok");  // one line per cell
   const std::string csv = to_csv(t);
   EXPECT_EQ(csv, "label,t_s,note\nplain,0.1,\n\"a,b\",2,\"say \"\"hi\"\" then  ok\"\n");
-  const auto back = parse_csv(csv);
+  const auto back = read_csv(csv, "chart.csv");
   ASSERT_EQ(back.size(), 3u);
-  EXPECT_EQ(back[0], t.columns);
-  EXPECT_EQ(back[1], t.rows[0]);
-  EXPECT_EQ(back[2], t.rows[1]);
+  EXPECT_EQ(back[0].fields, t.columns);
+  EXPECT_EQ(back[1].fields, t.rows[0]);
+  EXPECT_EQ(back[2].fields, t.rows[1]);
   EXPECT_THROW(t.add_row({"too", "few"}), std::invalid_argument);
   EXPECT_THROW((void)t.column("nope"), std::out_of_range);
 }
@@ -72,20 +73,6 @@ TEST(ChartTable, NumbersRoundTripAndNonFiniteIsMissing) {
   EXPECT_EQ(csv_number(INFINITY), "");
   const double v = 0.1 + 0.2;
   EXPECT_EQ(std::stod(csv_number(v)), v);  // shortest round-trip text, exact
-}
-
-TEST(ChartTable, ParseCsvHandlesCrlfBlankLinesAndRejectsBadQuotes) {
-  const auto r = parse_csv("a,b\r\n1,2\r\n\r\n3,\"x\"\r\n");
-  ASSERT_EQ(r.size(), 3u);
-  EXPECT_EQ(r[2], (std::vector<std::string>{"3", "x"}));
-  EXPECT_EQ(parse_csv("a,b\n1,2").size(), 2u);  // no final line end
-  try {
-    parse_csv("a,b\n1,\"open\n");
-    FAIL() << "unterminated quote accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_TRUE(contains(e.what(), "unterminated")) << e.what();
-  }
-  EXPECT_THROW(parse_csv("a\n\"x\"y\n"), std::invalid_argument);
 }
 
 // ---- text helpers ---------------------------------------------------------------------------------

@@ -1,11 +1,12 @@
 // Packing CSV reader: values, and errors naming line and column.
-#include "solver/packing_csv.h"
+#include "jobs/documents/packing_csv.h"
 
 #include <gtest/gtest.h>
 
 #include <sstream>
 
-namespace sievebench::solver {
+namespace sievebench::jobs {
+using solver::ImportedPacking;
 namespace {
 
 ImportedPacking parse(const std::string& text) {
@@ -48,6 +49,18 @@ TEST(SolverPackingCsv, ErrorsNameLineAndColumn) {
   EXPECT_EQ(error_of(h + "1,1,3e-3,0,0,0,7\n"), "bed.csv:2: column 'z_m': expected 6 columns, got 7");
 }
 
+// Quoted fields (RFC 4180), a byte-order mark and spaces around fields are accepted.
+TEST(SolverPackingCsv, AcceptsQuotedFields) {
+  const auto p = parse("\xEF\xBB\xBF\"id\",type,d_m,x_m,y_m,z_m\n \"7\" , 2,\"3e-3\",0,0,0.01\n");
+  ASSERT_EQ(p.particles.size(), 1u);
+  EXPECT_EQ(p.particles[0].id, 7);
+  EXPECT_EQ(p.particles[0].size_class, 1);
+  EXPECT_EQ(p.particles[0].diameter_m, 3e-3);
+  EXPECT_EQ(error_of("id,type,d_m,x_m,y_m,z_m\n\"1\"x,1,3e-3,0,0,0\n"), "bed.csv:2: text after a closing quote");
+  EXPECT_EQ(error_of("id,type,d_m,x_m,y_m,z_m\n1,1,3e-3,0,0,\"0\n"),
+            "bed.csv:2: unterminated quoted field (opened on this line)");
+}
+
 TEST(SolverPackingCsv, HeaderRequired) {
   EXPECT_EQ(error_of("1,1,3e-3,0,0,0\n"), "bed.csv:1: expected the header 'id,type,d_m,x_m,y_m,z_m'");
   EXPECT_EQ(error_of("id,type,d,x,y,z\n"), "bed.csv:1: expected the header 'id,type,d_m,x_m,y_m,z_m'");
@@ -69,4 +82,4 @@ TEST(SolverPackingCsv, ErrorsNeverQuoteTheFile) {
 }
 
 }  // namespace
-}  // namespace sievebench::solver
+}  // namespace sievebench::jobs

@@ -1,44 +1,22 @@
-#include "solver/packing_csv.h"
+#include "jobs/documents/packing_csv.h"
 
 #include <array>
 #include <charconv>
 #include <cmath>
 #include <set>
-#include <sstream>
-#include <stdexcept>
 #include <string_view>
 #include <vector>
 
-namespace sievebench::solver {
+#include "jobs/io/csv.h"
+
+namespace sievebench::jobs {
 
 namespace {
 
 constexpr std::array<std::string_view, 6> kColumns{"id", "type", "d_m", "x_m", "y_m", "z_m"};
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> out;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = line.find(',', start);
-    out.push_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
 [[noreturn]] void fail(const std::string& source, int line, std::string_view column, const std::string& what) {
-  std::ostringstream os;
-  os << source << ":" << line;
-  if (!column.empty()) os << ": column '" << column << "'";
-  os << ": " << what;
-  throw std::runtime_error(os.str());
+  throw CsvError(source, line, column.empty() ? what : "column '" + std::string(column) + "': " + what);
 }
 
 long long parse_int(std::string_view s, const std::string& source, int line, std::string_view column) {
@@ -60,33 +38,30 @@ double parse_double(std::string_view s, const std::string& source, int line, std
 
 }  // namespace
 
-ImportedPacking read_packing_csv(std::istream& in, const std::string& source_name) {
-  ImportedPacking packing;
+solver::ImportedPacking read_packing_csv(std::istream& in, const std::string& source_name) {
+  solver::ImportedPacking packing;
   packing.source = source_name;
-  std::string raw;
-  int line_no = 0;
-  bool header_seen = false;
+  CsvReadOptions options;
+  options.trim = true;
+  const std::vector<CsvRecord> records = read_csv(in, source_name, options);
+  if (records.empty()) fail(source_name, 1, "", "missing header 'id,type,d_m,x_m,y_m,z_m'");
+  {
+    const std::vector<std::string>& header = records.front().fields;
+    bool ok = header.size() == kColumns.size();
+    for (std::size_t k = 0; ok && k < kColumns.size(); ++k) ok = header[k] == kColumns[k];
+    if (!ok) fail(source_name, records.front().line, "", "expected the header 'id,type,d_m,x_m,y_m,z_m'");
+  }
   std::set<long long> ids;
-  while (std::getline(in, raw)) {
-    ++line_no;
-    const std::string_view line = trim(raw);
-    if (line.empty()) continue;
-    const auto fields = split(line);
-    if (!header_seen) {
-      bool ok = fields.size() == kColumns.size();
-      for (size_t k = 0; ok && k < kColumns.size(); ++k) ok = fields[k] == kColumns[k];
-      if (!ok) fail(source_name, line_no, "", "expected the header 'id,type,d_m,x_m,y_m,z_m'");
-      header_seen = true;
-      continue;
-    }
+  for (std::size_t r = 1; r < records.size(); ++r) {
+    const std::vector<std::string>& fields = records[r].fields;
+    const int line_no = records[r].line;
     if (fields.size() != kColumns.size()) {
-      std::ostringstream os;
-      os << "expected 6 columns, got " << fields.size();
-      fail(source_name, line_no, fields.size() > kColumns.size() ? "z_m" : kColumns[fields.size()], os.str());
+      fail(source_name, line_no, fields.size() > kColumns.size() ? "z_m" : kColumns[fields.size()],
+           "expected 6 columns, got " + std::to_string(fields.size()));
     }
     const long long id = parse_int(fields[0], source_name, line_no, kColumns[0]);
     const long long type = parse_int(fields[1], source_name, line_no, kColumns[1]);
-    PlacedParticle p;
+    solver::PlacedParticle p;
     p.diameter_m = parse_double(fields[2], source_name, line_no, kColumns[2]);
     p.x_m = parse_double(fields[3], source_name, line_no, kColumns[3]);
     p.y_m = parse_double(fields[4], source_name, line_no, kColumns[4]);
@@ -99,8 +74,7 @@ ImportedPacking read_packing_csv(std::istream& in, const std::string& source_nam
     p.size_class = static_cast<int>(type - 1);
     packing.particles.push_back(p);
   }
-  if (!header_seen) fail(source_name, line_no, "", "missing header 'id,type,d_m,x_m,y_m,z_m'");
   return packing;
 }
 
-}  // namespace sievebench::solver
+}  // namespace sievebench::jobs
