@@ -5,6 +5,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "solver/result.h"
@@ -12,11 +13,19 @@
 
 namespace sievebench::solver {
 
-// A problem found in a Scene: `path` is the JSON Pointer of the offending field in the scene JSON
-// layout of jobs/documents/scene_json.h (e.g. "/run/time_step"), `message` says what is wrong.
+// A problem found in a scene (the one problem type of solver and jobs; jobs/io/problem.h).
+// `pointer` is the RFC 6901 JSON Pointer of the offending field in the scene JSON layout of
+// jobs/documents/scene_json.h (e.g. "/run/time_step"; "" = the whole document), `message` says what
+// is wrong. `context` is empty for a plain document; for a case expanded from a sweep it names the
+// case (its axis values and seed), and `pointer` then points into that case's scene.
 struct Problem {
-  std::string path;
+  Problem() = default;
+  Problem(std::string pointer_, std::string message_, std::string context_ = {})
+      : pointer(std::move(pointer_)), message(std::move(message_)), context(std::move(context_)) {}
+  std::string pointer;
   std::string message;
+  std::string context;
+  bool operator==(const Problem&) const = default;
 };
 
 // Thrown by run() when the scene is invalid; carries every problem at once.

@@ -37,7 +37,7 @@ constexpr double kMaxParticleSteps = 9.2e18;
 std::string join_messages(const std::vector<Problem>& problems) {
   std::ostringstream os;
   os << "invalid scene:";
-  for (const auto& p : problems) os << "\n  " << p.path << ": " << p.message;
+  for (const auto& p : problems) os << "\n  " << p.pointer << ": " << p.message;
   return os.str();
 }
 

@@ -324,7 +324,7 @@ std::string stl_text(const TriangleMesh& mesh, const std::string& solid_name) {
 }
 
 LiggghtsExport export_liggghts(const solver::Scene& scene, const LiggghtsExportOptions& options) {
-  if (auto problems = solver::validate(scene); !problems.empty()) throw ProblemsError(from_solver_problems(problems));
+  if (auto problems = solver::validate(scene); !problems.empty()) throw ProblemsError(std::move(problems));
   if (auto problems = unsupported(scene, options); !problems.empty()) throw ProblemsError(std::move(problems));
 
   const solver::MaterialTable mat = solver::derive_material(scene);

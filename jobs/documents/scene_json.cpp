@@ -924,7 +924,7 @@ solver::Scene parse_scene(const nlohmann::json& document, const ParseOptions& op
   Ctx ctx{reader, options};
   solver::Scene scene = parse_structure(document, ctx);
   if (reader.problems.empty() && options.validate_physics) {
-    reader.problems = from_solver_problems(solver::validate(scene));
+    reader.problems = solver::validate(scene);
     for (Problem& p : reader.problems) relocate_packing_problem(p, document);
   }
   if (!reader.problems.empty()) throw ProblemsError(std::move(reader.problems));

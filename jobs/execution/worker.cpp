@@ -184,7 +184,7 @@ JobReport Worker::process_job(const db::ClaimedJob& job) {
     }
   } catch (const solver::SceneError& e) {
     std::string msg = e.what();
-    for (const auto& p : e.problems()) msg += "\n" + p.path + ": " + p.message;
+    for (const auto& p : e.problems()) msg += "\n" + p.pointer + ": " + p.message;
     return finish_failed(job, db::FailureClass::invalid_scene, msg, false);
   } catch (const std::bad_alloc&) {
     return finish_failed(job, db::FailureClass::out_of_memory, "out of memory (std::bad_alloc) in the run", true);

@@ -150,4 +150,72 @@ void Obj::finish() {
   }
 }
 
+nlohmann::json double_to_json(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  return value;
+}
+
+JsonReader::JsonReader(const json& value, std::string pointer) : value_(value), pointer_(std::move(pointer)) {}
+
+void JsonReader::fail(const std::string& message) const { throw FormatError(pointer_, message); }
+
+void JsonReader::expect_object(std::initializer_list<std::string_view> allowed) const {
+  Reader strict{ReadPolicy::throw_first, {}};
+  Obj o(strict, &value_, pointer_);
+  for (std::string_view key : allowed) o.find(key);
+  o.finish();
+}
+
+void JsonReader::expect_array() const {
+  if (!value_.is_array()) fail(std::string("expected an array, got ") + value_.type_name());
+}
+
+JsonReader JsonReader::at(std::string_view key) const {
+  Reader strict{ReadPolicy::throw_first, {}};
+  Obj o(strict, &value_, pointer_);
+  return JsonReader(*o.require(key), o.at(key));
+}
+
+JsonReader JsonReader::at(std::size_t index) const {
+  expect_array();
+  if (index >= value_.size()) fail("index " + std::to_string(index) + " out of range");
+  return JsonReader(value_[index], pointer_ + "/" + std::to_string(index));
+}
+
+bool JsonReader::has(std::string_view key) const { return value_.is_object() && value_.contains(std::string(key)); }
+
+std::size_t JsonReader::size() const {
+  expect_array();
+  return value_.size();
+}
+
+double JsonReader::as_double() const {
+  if (value_.is_string()) {
+    const auto& s = value_.get_ref<const std::string&>();
+    if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
+    if (s == "inf") return kInf;
+    if (s == "-inf") return -kInf;
+  }
+  Reader strict{ReadPolicy::throw_first, {}};
+  return *read_number(strict, value_, pointer_, kAnyFinite);
+}
+
+std::int64_t JsonReader::as_int64() const {
+  Reader strict{ReadPolicy::throw_first, {}};
+  return *read_integer(strict, value_, pointer_, std::numeric_limits<std::int64_t>::min(),
+                       std::numeric_limits<std::int64_t>::max());
+}
+
+int JsonReader::as_int() const {
+  Reader strict{ReadPolicy::throw_first, {}};
+  return static_cast<int>(
+      *read_integer(strict, value_, pointer_, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+}
+
+std::string JsonReader::as_string() const {
+  if (!value_.is_string()) fail(std::string("expected a string, got ") + value_.type_name());
+  return value_.get<std::string>();
+}
+
 }  // namespace sievebench::jobs

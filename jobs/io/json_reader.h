@@ -1,11 +1,17 @@
-// Building blocks for reading user JSON documents with problem collection (jobs-internal).
+// The validating JSON reader (jobs-internal): typed reads that name the JSON Pointer of every bad value.
 //
-// Contract: readers never throw for bad input; each problem goes into Reader::problems with the
-// JSON Pointer of the offending value, and the read returns std::nullopt (or the fallback) so that
-// parsing continues and every problem of a document is found in one pass.
+// Two error policies, one set of checks:
+// * ReadPolicy::collect (user documents: scenes, sweeps): readers never throw for bad input; each
+//   problem goes into Reader::problems with the JSON Pointer of the offending value, and the read
+//   returns std::nullopt (or the fallback) so that parsing continues and every problem of a
+//   document is found in one pass (the caller then throws ProblemsError).
+// * ReadPolicy::throw_first (files this program wrote itself: Slurm manifests, result files, done
+//   markers): the first problem throws FormatError with its pointer; JsonReader below is the typed
+//   cursor for that policy.
 #pragma once
 
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <optional>
 #include <set>
@@ -40,9 +46,13 @@ std::optional<std::string> range_violation(double v, const Range& r);
 // Message prefix of the problem for a key the layout does not have at that place.
 inline constexpr std::string_view kUnknownKeyMessage = "unknown key";
 
+enum class ReadPolicy { collect, throw_first };
+
 struct Reader {
+  ReadPolicy policy = ReadPolicy::collect;
   std::vector<Problem> problems;
   void add(std::string pointer, std::string message) {
+    if (policy == ReadPolicy::throw_first) throw FormatError(std::move(pointer), std::move(message));
     problems.push_back({std::move(pointer), std::move(message), {}});
   }
 };
@@ -91,6 +101,41 @@ class Obj {
   const nlohmann::json* j_ = nullptr;
   std::string pointer_;
   std::set<std::string> known_;
+};
+
+// Doubles as JSON: finite values as numbers (nlohmann prints the shortest text that reads back to
+// the same double); NaN and +-infinity, which JSON lacks, as the strings "nan", "inf", "-inf".
+nlohmann::json double_to_json(double value);
+
+// Strict typed access to a JSON value (ReadPolicy::throw_first): every missing, mistyped or unknown
+// field throws FormatError with its JSON Pointer. Holds a reference: `value` must outlive it.
+class JsonReader {
+ public:
+  JsonReader(const nlohmann::json& value, std::string pointer);
+
+  // Throws unless the value is an object whose keys are all in `allowed`.
+  void expect_object(std::initializer_list<std::string_view> allowed) const;
+  // Throws unless the value is an array.
+  void expect_array() const;
+
+  JsonReader at(std::string_view key) const;   // object member (missing -> error)
+  JsonReader at(std::size_t index) const;      // array element
+  bool has(std::string_view key) const;
+  std::size_t size() const;                    // array size
+  bool is_null() const { return value_.is_null(); }
+
+  double as_double() const;                    // number or "nan"/"inf"/"-inf" (double_to_json)
+  std::int64_t as_int64() const;
+  int as_int() const;
+  std::string as_string() const;
+  const nlohmann::json& raw() const { return value_; }
+  const std::string& pointer() const { return pointer_; }
+
+  [[noreturn]] void fail(const std::string& message) const;
+
+ private:
+  const nlohmann::json& value_;
+  std::string pointer_;
 };
 
 }  // namespace sievebench::jobs

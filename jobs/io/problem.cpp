@@ -34,13 +34,10 @@ std::string format_problem(const Problem& problem) {
 ProblemsError::ProblemsError(std::vector<Problem> problems)
     : std::runtime_error(format_all(problems)), problems_(std::move(problems)) {}
 
-std::vector<Problem> from_solver_problems(const std::vector<solver::Problem>& problems,
-                                          const std::string& context) {
-  std::vector<Problem> out;
-  out.reserve(problems.size());
-  for (const solver::Problem& p : problems) out.push_back({p.path, p.message, context});
-  return out;
-}
+FormatError::FormatError(std::string pointer, std::string detail)
+    : std::runtime_error((pointer.empty() ? std::string("(document)") : pointer) + ": " + detail),
+      pointer_(std::move(pointer)),
+      detail_(std::move(detail)) {}
 
 std::string escape_pointer_token(std::string_view token) {
   std::string out;

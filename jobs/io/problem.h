@@ -1,10 +1,9 @@
 // Problem lists for user input: every problem found in a document, each located by a JSON Pointer.
 //
 // Contract: parsers collect ALL problems of a document before failing, then throw one ProblemsError;
-// nothing is changed when a document has problems. `pointer` is an RFC 6901 JSON Pointer into the
-// document being read ("" = the whole document). `context` is empty for a plain document; for a case
-// expanded from a sweep it names the case (its axis values and seed), and `pointer` then points into
-// that case's scene.
+// nothing is changed when a document has problems. A Problem is solver::Problem (solver/simulation.h:
+// pointer, message, context), so that the solver's physical validation and the document parsers
+// report in one type.
 #pragma once
 
 #include <stdexcept>
@@ -16,11 +15,7 @@
 
 namespace sievebench::jobs {
 
-struct Problem {
-  std::string pointer;
-  std::string message;
-  std::string context;
-};
+using solver::Problem;
 
 // "context: pointer: message" (parts left out when empty; the root pointer is written as "(document)").
 std::string format_problem(const Problem& problem);
@@ -37,9 +32,19 @@ class ProblemsError : public std::runtime_error {
   std::vector<Problem> problems_;
 };
 
-// solver::validate reports paths already in the scene JSON layout; this only renames the field.
-std::vector<Problem> from_solver_problems(const std::vector<solver::Problem>& problems,
-                                          const std::string& context = {});
+// The first problem of a strict read (ReadPolicy::throw_first, jobs/io/json_reader.h), e.g. of a file
+// this program wrote itself (Slurm manifests, result files): what() is "<pointer>: <detail>"
+// ("(document)" for the root pointer "").
+class FormatError : public std::runtime_error {
+ public:
+  FormatError(std::string pointer, std::string detail);
+  const std::string& pointer() const { return pointer_; }
+  const std::string& detail() const { return detail_; }
+
+ private:
+  std::string pointer_;
+  std::string detail_;
+};
 
 // RFC 6901 escaping of one reference token ("~" -> "~0", "/" -> "~1").
 std::string escape_pointer_token(std::string_view token);

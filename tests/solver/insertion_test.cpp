@@ -83,7 +83,7 @@ TEST(SolverInsertion, OverfullBoxFailsWithPath) {
     FAIL() << "overfull packing accepted";
   } catch (const SceneError& e) {
     ASSERT_EQ(e.problems().size(), 1u);
-    EXPECT_EQ(e.problems()[0].path, "/particles/packing");
+    EXPECT_EQ(e.problems()[0].pointer, "/particles/packing");
     EXPECT_NE(e.problems()[0].message.find("class 'big'"), std::string::npos);
   }
 }

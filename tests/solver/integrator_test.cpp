@@ -39,7 +39,7 @@ TEST(SolverIntegrator, ValidateRejectsAnOutOfRangeKind) {
   s.run.integrator = static_cast<IntegratorKind>(kIntegratorCount);
   const auto problems = validate(s);
   ASSERT_EQ(problems.size(), 1u);
-  EXPECT_EQ(problems[0].path, "/run/integrator");
+  EXPECT_EQ(problems[0].pointer, "/run/integrator");
   EXPECT_NE(problems[0].message.find("gear5"), std::string::npos) << problems[0].message;
 }
 

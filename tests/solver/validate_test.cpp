@@ -12,13 +12,13 @@ namespace {
 
 bool has(const std::vector<Problem>& ps, const std::string& path, const std::string& fragment = "") {
   return std::any_of(ps.begin(), ps.end(), [&](const Problem& p) {
-    return p.path == path && p.message.find(fragment) != std::string::npos;
+    return p.pointer == path && p.message.find(fragment) != std::string::npos;
   });
 }
 
 std::string dump(const std::vector<Problem>& ps) {
   std::string s;
-  for (const auto& p : ps) s += p.path + ": " + p.message + "\n";
+  for (const auto& p : ps) s += p.pointer + ": " + p.message + "\n";
   return s;
 }
 

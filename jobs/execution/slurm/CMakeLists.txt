@@ -6,7 +6,6 @@ add_library(sievebench_slurm STATIC
   case_file_names.cpp
   failure_class.cpp
   jobcomp_parse.cpp
-  json_reader.cpp
   manifest.cpp
   process_runner.cpp
   result_file.cpp

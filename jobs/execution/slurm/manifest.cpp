@@ -15,7 +15,7 @@
 #include "jobs/io/input_file.h"
 #include "jobs/io/json_text.h"
 #include "jobs/execution/slurm/case_file_names.h"
-#include "jobs/execution/slurm/json_reader.h"
+#include "jobs/io/json_reader.h"
 
 namespace sievebench::jobs::slurm {
 

@@ -4,13 +4,11 @@
 #include <string_view>
 #include <utility>
 
-#include "jobs/execution/slurm/json_reader.h"
+#include "jobs/io/json_reader.h"
 
 namespace sievebench::jobs {
 namespace {
 
-using slurm::double_to_json;
-using slurm::JsonReader;
 using json = nlohmann::json;
 
 constexpr std::array<std::pair<solver::StopReason, std::string_view>, 3> kStopReasons{{

@@ -85,7 +85,7 @@ RunTaskSummary run_task(const std::filesystem::path& manifest_path, const RunTas
       result = o.run(scene, hooks);
     } catch (const solver::SceneError& e) {
       std::string msg = e.what();
-      for (const auto& p : e.problems()) msg += "\n" + p.path + ": " + p.message;
+      for (const auto& p : e.problems()) msg += "\n" + p.pointer + ": " + p.message;
       record_failure(FailureClass::invalid_scene, msg);
       continue;
     } catch (const std::bad_alloc&) {
