@@ -18,10 +18,15 @@
 
 namespace sievebench::solver {
 
+// Every struct here compares with a defaulted operator== (member by member, doubles exactly), so a
+// new member takes part in the comparison without further code.
+
 // ---- particles -------------------------------------------------------------------------------
 
 // A single sphere of the class diameter.
-struct SphereShape {};
+struct SphereShape {
+  bool operator==(const SphereShape&) const = default;
+};
 
 // Multi-sphere clumps (solver/shape/): rigid unions of member spheres. Every clump shape below is
 // dimensionless; the solver scales it uniformly so that its SIEVE DIAMETER (smallest square
@@ -100,6 +105,7 @@ struct SizeClass {
   std::optional<int> count;    // number of particles
   std::optional<double> mass_fraction;
   ShapeSpec shape = SphereShape{};
+  bool operator==(const SizeClass&) const = default;
 };
 
 // Seeded random sequential addition, largest particles first, in the box (clumps: uniformly random
@@ -112,6 +118,7 @@ struct RandomPacking {
   std::optional<double> z_max_m;  // upper face; default: side-wall height
   double min_gap_m = 0.05e-3;
   int max_attempts_per_particle = 100000;
+  bool operator==(const RandomPacking&) const = default;
 };
 
 // One particle placed explicitly (deck frame, before settling).
@@ -123,6 +130,7 @@ struct PlacedParticle {
   double diameter_m = 0.0;
   double x_m = 0.0, y_m = 0.0, z_m = 0.0;
   double qw = 1.0, qx = 0.0, qy = 0.0, qz = 0.0;
+  bool operator==(const PlacedParticle&) const = default;
 };
 
 // Packing imported from a CSV `id,type,d_m,x_m,y_m,z_m` (type = 1-based class index), already read
@@ -130,6 +138,7 @@ struct PlacedParticle {
 struct ImportedPacking {
   std::vector<PlacedParticle> particles;
   std::string source;          // provenance only (file name); not used by the solver
+  bool operator==(const ImportedPacking&) const = default;
 };
 
 using Packing = std::variant<RandomPacking, ImportedPacking>;
@@ -139,6 +148,7 @@ struct Particles {
   double density_kg_m3 = 2500.0;
   std::optional<double> total_mass_kg;  // required iff any class uses mass_fraction
   Packing packing = RandomPacking{};
+  bool operator==(const Particles&) const = default;
 };
 
 // ---- material / contact parameters ------------------------------------------------------------
@@ -157,6 +167,7 @@ struct ContactParams {
   std::optional<double> normal_stiffness_n_per_m;  // k_n > 0
   std::optional<double> collision_time_s;          // t_c > 0 (exclusive with the stiffness)
   double tangential_stiffness_ratio = 2.0 / 7.0;   // k_t / k_n
+  bool operator==(const ContactParams&) const = default;
 };
 
 struct Material {
@@ -166,6 +177,7 @@ struct Material {
   // G1 reference; with clipping the realised restitution deviates from e at low e
   // (Schwager & Poeschel, Granular Matter 9 (2007) 465).
   bool clip_attractive_normal_force = false;
+  bool operator==(const Material&) const = default;
 };
 
 // ---- deck ---------------------------------------------------------------------------------------
@@ -180,6 +192,7 @@ struct PunchedPlate {
   double bar_width_m = 0.0;       // w between neighbouring holes
   HoleShape hole = HoleShape::square;
   double slot_length_m = 0.0;     // only for slotted holes; >= aperture_m
+  bool operator==(const PunchedPlate&) const = default;
 };
 
 // Woven wire mesh: straight cylindrical wires of diameter w along x and along y at pitch a + w,
@@ -187,6 +200,7 @@ struct PunchedPlate {
 struct WovenWire {
   double aperture_m = 0.0;
   double wire_diameter_m = 0.0;
+  bool operator==(const WovenWire&) const = default;
 };
 
 using DeckSurface = std::variant<PunchedPlate, WovenWire>;
@@ -198,6 +212,7 @@ struct Deck {
   double inclination_rad = 0.0;    // alpha, deck x axis tilted downwards in +x
   double side_wall_height_m = 0.04;  // side walls from the underside to this height above the top
   DeckSurface surface = PunchedPlate{0.005, 0.001};
+  bool operator==(const Deck&) const = default;
 };
 
 // ---- motion (prescribed kinematics, deck frame) ------------------------------------------------
@@ -207,12 +222,14 @@ struct LinearMotion {
   double frequency_hz = 25.0;
   double amplitude_m = 2.0e-3;
   double stroke_angle_rad = 0.7853981633974483;
+  bool operator==(const LinearMotion&) const = default;
 };
 
 // X(t) = r (cos(2 pi f t) - 1, 0, sin(2 pi f t)) in the x-z plane (starts at rest position).
 struct CircularMotion {
   double frequency_hz = 25.0;
   double radius_m = 1.0e-3;
+  bool operator==(const CircularMotion&) const = default;
 };
 
 // Ellipse with semi-axes a (major) and b (minor); the major axis at angle beta to the deck plane in
@@ -222,6 +239,7 @@ struct EllipticalMotion {
   double major_amplitude_m = 2.0e-3;
   double minor_amplitude_m = 1.0e-3;
   double angle_rad = 0.7853981633974483;
+  bool operator==(const EllipticalMotion&) const = default;
 };
 
 using DeckMotion = std::variant<LinearMotion, CircularMotion, EllipticalMotion>;
@@ -230,10 +248,12 @@ using DeckMotion = std::variant<LinearMotion, CircularMotion, EllipticalMotion>;
 
 struct FixedTimeStep {
   double dt_s = 0.0;
+  bool operator==(const FixedTimeStep&) const = default;
 };
 // dt = fraction * smallest contact time over all pairs the scene can form.
 struct ContactTimeFraction {
   double fraction = 0.05;
+  bool operator==(const ContactTimeFraction&) const = default;
 };
 using TimeStep = std::variant<FixedTimeStep, ContactTimeFraction>;
 
@@ -252,6 +272,7 @@ struct AutoResolution {
   std::string study;                        // stored study sweep name; empty = pilot study
   int pilot_seeds = 3;                      // 1..16
   double pilot_time_s = 0.0;                // >= 0 s
+  bool operator==(const AutoResolution&) const = default;
 };
 
 struct RunControl {
@@ -270,6 +291,7 @@ struct RunControl {
   // Unset: run as given (the default). Set: resolve with jobs::resolve_auto before the run.
   std::optional<AutoResolution> resolution;
   IntegratorKind integrator = IntegratorKind::velocity_verlet;
+  bool operator==(const RunControl&) const = default;
 };
 
 struct Scene {
@@ -280,6 +302,7 @@ struct Scene {
   DeckMotion motion = LinearMotion{};
   RunControl run;
   double gravity_m_s2 = 9.81;
+  bool operator==(const Scene&) const = default;
 };
 
 }  // namespace sievebench::solver

@@ -17,6 +17,7 @@
 #include "db/sqlite.h"
 #include "db/sweep_store.h"
 #include "fitting/model_registry.h"
+#include "jobs/documents/scene_json.h"
 #include "jobs/io/clock.h"
 
 namespace sievebench::jobs {
@@ -99,10 +100,10 @@ RunFitReport fit_run_in_context(db::Connection& c, db::RunId run, const RunConte
 std::optional<fitting::DeckGeometry> deck_geometry_from_scene(std::string_view scene_json) {
   const json doc = json::parse(scene_json, nullptr, false);
   if (!doc.is_object()) return std::nullopt;
-  const std::optional<double> a = positive_number_at(doc, "/deck/surface/aperture_m");
+  const std::optional<double> a = positive_number_at(doc, kApertureMPointer);
   if (!a || *a <= 0.0) return std::nullopt;
-  std::optional<double> w = positive_number_at(doc, "/deck/surface/bar_width_m");
-  if (!w) w = positive_number_at(doc, "/deck/surface/wire_diameter_m");
+  std::optional<double> w = positive_number_at(doc, kBarWidthMPointer);
+  if (!w) w = positive_number_at(doc, kWireDiameterMPointer);
   fitting::DeckGeometry g;
   g.aperture_m = *a;
   g.wire_width_m = w ? *w : fitting::kNaN;

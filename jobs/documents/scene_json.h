@@ -87,4 +87,12 @@ nlohmann::json canonical_scene(const nlohmann::json& document, const ParseOption
 // True for the problem parse_scene reports for a key that the layout does not have at that place.
 bool is_unknown_key_problem(const Problem& problem);
 
+// JSON Pointers of the scene fields that code outside this parser reads from stored scene documents
+// (the fit stage's deck geometry, jobs/analysis/fit_stage.h). The database view v_runs reads the same
+// layout in SQL (db/migrations.cpp); tests/jobs/analysis/scene_layout_test.cpp feeds scene_to_json
+// output of every surface, motion, shape and packing kind through both, so a renamed key fails there.
+inline constexpr const char* kApertureMPointer = "/deck/surface/aperture_m";          // both surfaces
+inline constexpr const char* kBarWidthMPointer = "/deck/surface/bar_width_m";         // punched_plate
+inline constexpr const char* kWireDiameterMPointer = "/deck/surface/wire_diameter_m";  // woven_wire
+
 }  // namespace sievebench::jobs

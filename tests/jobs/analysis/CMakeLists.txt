@@ -5,3 +5,4 @@ sievebench_add_test(jobs_auto_resolution_test LABELS unit SOURCES auto_resolutio
 sievebench_add_test(jobs_auto_resolution_acceptance_test LABELS verification SOURCES auto_resolution_acceptance_test.cpp LIBS sievebench::jobs)
 sievebench_add_test(jobs_benchmark_test LABELS verification SOURCES benchmark_test.cpp LIBS sievebench::jobs)
 sievebench_add_test(jobs_prediction_test LABELS unit SOURCES prediction_test.cpp LIBS sievebench::jobs)
+sievebench_add_test(jobs_scene_layout_test LABELS unit SOURCES scene_layout_test.cpp LIBS sievebench::jobs)

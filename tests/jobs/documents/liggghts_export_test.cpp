@@ -12,7 +12,6 @@
 #include "bench/g1_scene.h"
 #include "jobs/io/problem.h"
 #include "jobs/documents/scene_json.h"
-#include "scene_equality.h"
 #include "solver/insertion.h"
 #include "solver/material.h"
 
@@ -252,7 +251,7 @@ TEST(LiggghtsExport, G1ScriptCarriesPerPairCoefficientsOfDeriveMaterial) {
       EXPECT_EQ(gt[i * 4 + j], 0.0);
       EXPECT_NEAR(mu[i * 4 + j], 0.5, 1e-15);
     }
-  // Worked example of screening-models.md §4.1: two 3 mm spheres, rho 2500, k_n = 1e4, e = 0.5:
+  // Worked example of docs/screening-models.md §4.1: two 3 mm spheres, rho 2500, k_n = 1e4, e = 0.5:
   // gamma_n = 0.18114 N s/m (5 digits given); fines-wall: m_eff = m, so sqrt(2) larger.
   EXPECT_NEAR(gn[0], 0.18114, 5e-6);
   EXPECT_NEAR(gn[3], 0.18114 * std::sqrt(2.0), 1e-5);

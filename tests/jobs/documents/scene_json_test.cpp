@@ -13,7 +13,6 @@
 #include "jobs/io/canonical.h"
 #include "jobs/documents/example_scene.h"
 #include "solver/integrate/integrator.h"
-#include "scene_equality.h"
 
 namespace sievebench::solver {
 void PrintTo(const Scene& scene, std::ostream* os) { *os << jobs::scene_to_json(scene).dump(); }
