@@ -16,7 +16,7 @@ namespace sievebench::bench {
 // dt = 6.76133e-6 s (t_c,min/20); imported packing of the reference.
 solver::Scene g1_scene();
 
-// Reference band (G1.md): mean [min, max] of the remaining mass fraction over 4 LIGGGHTS runs.
+// Reference band (docs/G1.md): mean [min, max] of the remaining mass fraction over 4 LIGGGHTS runs.
 struct BandPoint {
   double t_s;
   std::array<double, 3> mean, lo, hi;  // fines, near, over

@@ -62,7 +62,7 @@ void print_report(const std::string& scene_name, const bench::BenchReport& r, st
   const auto& band = bench::g1_reference_band();
   out << std::setw(6) << "t_s";
   for (const auto& c : r.result.classes) out << std::setw(10) << c.name;
-  if (scene_name == "g1") out << "   reference band (LIGGGHTS, G1.md): fines | near";
+  if (scene_name == "g1") out << "   reference band (LIGGGHTS, docs/G1.md): fines | near";
   out << "\n";
   for (const auto& at : r.residuals) {
     out << std::setw(6) << at.t_s;

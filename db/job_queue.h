@@ -1,4 +1,4 @@
-// The job queue state machine on the `jobs` and `attempts` tables (queue-and-slurm.md §1).
+// The job queue state machine on the `jobs` and `attempts` tables (docs/queue-and-slurm.md §1).
 //
 //   queued --claim_next--> running --complete--> done
 //                             |--fail(retryable, attempts left)--> queued (run_after = now + delay)

@@ -11,6 +11,8 @@ namespace {
 // inside SQL: unixepoch('subsec') is NULL on SQLite 3.40); JSON is TEXT checked with json_valid.
 // Job states are a CHECK constraint; failure classes live in a lookup table (adding one is a
 // migration that inserts a row, no table rebuild) and must match db/records.h kFailureClassNames.
+// v_runs.throw_number below: docs/screening-models.md §5.1 (the SQL comment inside the script keeps its
+// original text: a migration is never edited).
 constexpr std::string_view kV1 = R"sql(
 CREATE TABLE failure_classes (
   name TEXT PRIMARY KEY,

@@ -88,7 +88,7 @@ constexpr std::optional<AttemptOutcome> parse_attempt_outcome(std::string_view t
   return detail::parse_enum<AttemptOutcome>(kAttemptOutcomeNames, t);
 }
 
-// Default retry policy (queue-and-slurm.md §1.5): transient infrastructure failures retry; bad
+// Default retry policy (docs/queue-and-slurm.md §1.5): transient infrastructure failures retry; bad
 // input, solver divergence and user cancellation never do. Callers of db::fail may override.
 constexpr bool default_retryable(FailureClass f) {
   switch (f) {

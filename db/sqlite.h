@@ -1,6 +1,6 @@
 // Thin RAII layer over the SQLite C API: Connection, Statement, ImmediateTransaction, DbError.
 //
-// Contract (design.md §7, queue-and-slurm.md §1.1): every read-write connection is opened the same
+// Contract (docs/architecture.md §7, docs/queue-and-slurm.md §1.1): every read-write connection is opened the same
 // way (journal_mode=WAL, synchronous=NORMAL, busy_timeout, foreign_keys=ON) and every write
 // transaction is BEGIN IMMEDIATE. The database must live on a local disk (WAL needs shared memory
 // between processes of one host). A Connection is used by one thread at a time.

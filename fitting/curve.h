@@ -24,7 +24,7 @@ struct Curve {
   std::string label;                     // names the curve in messages, e.g. "class 2", "undersize"
 };
 
-// Square-mesh deck geometry for probabilistic models (screening-models.md §2).
+// Square-mesh deck geometry for probabilistic models (docs/screening-models.md §2).
 struct DeckGeometry {
   double aperture_m = kNaN;    // clear aperture width a
   double wire_width_m = kNaN;  // wire/bar width w (0 for a plate with square holes and no web term)
@@ -65,13 +65,13 @@ struct CurveCheck {
   std::string message;
 };
 
-// Validation and degenerate detectors (fitting.md §5.1), run before Ceres sees anything: sorts by t,
+// Validation and degenerate detectors (docs/fitting.md §5.1), run before Ceres sees anything: sorts by t,
 // averages duplicate times, normalises, then checks in order: lengths/finiteness/signs/W0 (bad_input),
 // N < min_points (too_few_points), instant_passage, non_monotone, no_passage. `need_counts` demands
 // a usable remaining_count (Poisson increment fits). On success `out` holds the prepared curve.
 CurveCheck prepare_curve(const Curve& in, std::size_t min_points, bool need_counts, PreparedCurve& out);
 
-// Robust noise scale of R from successive differences: 1.4826 MAD(dR)/sqrt(2) (fitting.md §5.1).
+// Robust noise scale of R from successive differences: 1.4826 MAD(dR)/sqrt(2) (docs/fitting.md §5.1).
 double noise_sigma(const std::vector<double>& r);
 
 // First time R <= 1 - x by linear interpolation (x = 0.5 gives t50); NaN when never reached.

@@ -99,7 +99,7 @@ bool kkt_at_bounds(const ModelOps& ops, BoundedProblem& prob, const std::vector<
 }
 
 // One start. Ceres' projected steps converge slowly once a bound is active (~80 iterations instead of
-// 3-5, fitting.md §3 pitfall 7), and a parameter whose optimum is "at infinity" (a limit model, e.g.
+// 3-5, docs/fitting.md §3 pitfall 7), and a parameter whose optimum is "at infinity" (a limit model, e.g.
 // ferrara_preti a -> 0 is first order) crawls along a flat valley for hundreds of iterations. So each
 // start first gets kShortIterations. If it has not converged, every parameter is probed at the bound
 // it is moving towards: that parameter (and any already on a bound) is held there (SubsetManifold:

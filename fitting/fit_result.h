@@ -9,7 +9,7 @@
 
 namespace sievebench::fitting {
 
-// Error model of the fit (fitting.md §5.4).
+// Error model of the fit (docs/fitting.md §5.4).
 enum class ErrorModel {
   // Ordinary least squares on R(t). Standard errors s^2 (J^T J)^-1 are valid for independent,
   // equal-variance noise on R. For DEM curves (cumulative counts, lag-1 autocorrelation ~0.93) they are
@@ -28,7 +28,7 @@ struct FitOptions {
   int n_starts = 6;               // data-driven start + seeded jitters (+/-1 on every internal parameter)
   int n_agree_stop = 2;           // stop once this many starts reach the best cost (relative 1e-8)
   std::uint64_t seed = 20240601;  // multi-start seed (combined with the model name): reproducible fits
-  int max_iterations = 300;       // active bounds need ~80 iterations (fitting.md §3 pitfall 7)
+  int max_iterations = 300;       // active bounds need ~80 iterations (docs/fitting.md §3 pitfall 7)
   bool predictive = true;         // also fit t <= t_mid and predict t > t_mid (pred_* fields)
   int irls_passes = 4;            // Poisson weight updates
   double poor_fit_rmse = 0.05;    // absolute RMSE on R above which a fit is poor_fit [J]

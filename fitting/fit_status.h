@@ -6,7 +6,7 @@ namespace sievebench::fitting {
 
 // Outcome of one fit. A fit is `ok` only if every check in fitting/fit.cpp passed; otherwise the first
 // failing status (in the order below, degenerate-input checks first) is stored. Ceres' own
-// termination type is never trusted alone (fitting.md §5.5).
+// termination type is never trusted alone (docs/fitting.md §5.5).
 enum class FitStatus {
   ok,               // converged (own relative-offset check), interior, well conditioned, RMSE acceptable
   at_bound,         // usable; some parameter within 1e-6 of the bound span; its SE is NaN (conditional cov.)

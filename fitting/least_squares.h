@@ -13,11 +13,11 @@ class Problem;
 
 namespace sievebench::fitting {
 
-// Ceres settings shared by every fit (fitting.md §1.3): DENSE_QR, SILENT, one thread.
+// Ceres settings shared by every fit (docs/fitting.md §1.3): DENSE_QR, SILENT, one thread.
 struct SolveSettings {
   int max_iterations = 300;
   // ftol 1e-10: relative cost excess <= 1e-10 keeps the Bates-Watts relative offset ~1e-4 at N = 300,
-  // and stops the crawl along flat directions towards a bound (fitting.md §2: estimates at ftol 1e-6
+  // and stops the crawl along flat directions towards a bound (docs/fitting.md §2: estimates at ftol 1e-6
   // are already within 0.02 SE of ftol 1e-12). Exact (zero-residual) fits converge quadratically anyway.
   double function_tolerance = 1e-10;
   double parameter_tolerance = 1e-10;

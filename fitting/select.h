@@ -7,7 +7,7 @@
 
 namespace sievebench::fitting {
 
-// Within one run and one curve scope: models ranked by AICc (1 = best). Rules (fitting.md §5.7):
+// Within one run and one curve scope: models ranked by AICc (1 = best). Rules (docs/fitting.md §5.7):
 // usable fits (ok, at_bound, ambiguous) are ranked by AICc, ties share the lower rank; every failed
 // fit gets the worst rank (= number of ranked models), never a dropped row; window-limited fits
 // (power_law) are fitted to other data and are not ranked (rank 0, weight NaN).

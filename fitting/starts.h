@@ -20,7 +20,7 @@ struct StartData {
   const PreparedCurve& first() const { return curves->front(); }
 };
 
-// Data-driven start helpers (fitting.md §5.3). All return rates in 1/s and never fail: they fall
+// Data-driven start helpers (docs/fitting.md §5.3). All return rates in 1/s and never fail: they fall
 // back to ln 2 / t50 (t50 from the last sample when not reached) when the data give no usable line.
 
 // Least-squares line ln R = b - k t over lo < R < hi; returns k, writes b.

@@ -92,7 +92,7 @@ MaterialTable derive_material(const Scene& scene) {
     t.min_contact_time_s = std::min(t.min_contact_time_s, t.particle_wall.back().contact_time);
   }
   // Clumps: the time step must also resolve a contact of the lightest member spheres taken alone
-  // (screening-models.md §4.4): t_c of two / one such members with their own damping.
+  // (docs/screening-models.md §4.4): t_c of two / one such members with their own damping.
   for (int i = 0; i < t.n_classes; ++i) {
     if (t.member_mass_kg[i] == t.class_mass_kg[i]) continue;
     for (int j = 0; j < t.n_classes; ++j) {

@@ -1,4 +1,4 @@
-// Pure derivations of linear spring-dashpot contact parameters (screening-models.md §4.1).
+// Pure derivations of linear spring-dashpot contact parameters (docs/screening-models.md §4.1).
 //
 //   zeta    = -ln e / sqrt(pi^2 + ln^2 e)              damping ratio, e in (0, 1]
 //   gamma_n = 2 zeta sqrt(k_n m_eff)                  normal dashpot [N s/m]
@@ -57,7 +57,7 @@ struct MaterialTable {
   std::vector<PairParams> particle_particle;  // [ci * n_classes + cj], symmetric
   std::vector<PairParams> particle_wall;      // [ci]
   // Over every pair kind the scene can form and, for clumps, over pairs of their smallest member
-  // spheres taken as free spheres (m_eff from member masses; conservative, screening-models.md §4.4).
+  // spheres taken as free spheres (m_eff from member masses; conservative, docs/screening-models.md §4.4).
   double min_contact_time_s = 0.0;
 
   const PairParams& pp(int ci, int cj) const { return particle_particle[ci * n_classes + cj]; }

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Cost per member sphere of G2 against the cost per sphere of G1 (issue #3 target: <= 1.5x),
+# Cost per member sphere of G2 against the cost per sphere of G1 (target: <= 1.5x),
 # measured side by side: g1_bench and g2_bench alternated N times over the first T seconds of
 # vibration (full beds), CPU time of the vibrated phase from each bench's "vibrate:" line.
 #   ratio = (G2 CPU s / G2 member-sphere-steps) / (G1 CPU s / G1 particle-steps)

@@ -31,7 +31,7 @@ namespace {
 
 using namespace sievebench;
 
-constexpr double kG1ContactTimeS = 1.3524e-4;  // fines-fines, G1.md
+constexpr double kG1ContactTimeS = 1.3524e-4;  // fines-fines, docs/G1.md
 constexpr double kWrongTolerance = 0.01;        // |pair e error| beyond this: "wrong"
 constexpr int kPhases = 16;
 constexpr int kBounces = 10;

@@ -5,10 +5,10 @@
 # Usage: bench/liggghts/run_g1_side_by_side.sh [SIEVEBENCH_BINARY] [WORK_DIR] [SKIN_M]
 #   SIEVEBENCH_BINARY  default build/cli/sievebench (this script builds nothing)
 #   WORK_DIR           default ./g1_side_by_side (created; LIGGGHTS case in WORK_DIR/liggghts)
-#   SKIN_M             LIGGGHTS neighbour skin, default 5e-4 m (its optimum on G1, screening-models.md §6.3)
+#   SKIN_M             LIGGGHTS neighbour skin, default 5e-4 m (its optimum on G1, docs/screening-models.md §6.3)
 # Both codes run serially, one after the other. Prints wall times (whole run, and the vibrated 3 s:
 # LIGGGHTS "Loop time" of its second run, sievebench's vibrate wall time), their ratio, and the
-# remaining mass fraction per class at 0.25, 0.5, 1, 1.5, 2, 3 s beside the G1.md reference band.
+# remaining mass fraction per class at 0.25, 0.5, 1, 1.5, 2, 3 s beside the docs/G1.md reference band.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -38,7 +38,7 @@ echo "load average after the runs: $(cut -d' ' -f1-3 /proc/loadavg)"
 python3 - "$work" <<'EOF'
 import csv, re, sys
 work = sys.argv[1]
-band = {  # G1.md: mean [min, max] over 4 LIGGGHTS 3.8.0 realisations (fines, near); over stays 1.000
+band = {  # docs/G1.md: mean [min, max] over 4 LIGGGHTS 3.8.0 realisations (fines, near); over stays 1.000
     0.25: ((0.755, 0.731, 0.787), (0.887, 0.879, 0.901)),
     0.5: ((0.537, 0.530, 0.554), (0.762, 0.752, 0.770)),
     1.0: ((0.253, 0.237, 0.280), (0.500, 0.479, 0.528)),

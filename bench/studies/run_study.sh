@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Speed-versus-accuracy studies as ordinary sweeps (issue #6), run through the queue, analysed with
+# Speed-versus-accuracy studies as ordinary sweeps, run through the queue, analysed with
 # `sievebench study` and charted with `sievebench chart`.
 #   g1         G1 (random sequential addition, seeds 1..2), 1.5 s vibrated:
 #              integrator x dt/t_c in {0.025, 0.05, 0.1, 0.2}; reference = velocity Verlet at t_c/40.

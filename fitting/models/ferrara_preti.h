@@ -18,7 +18,7 @@ namespace sievebench::fitting {
 // v = ln u (e^v + v = C, monotone; first-order asymptotic starts v0 = ln C - ln C/(C + 1) for C >= 1,
 // v0 = C - e^C/(1 + e^C) for C < 1 leave ~3 quadratic steps to round-off), then ONE Newton
 // step in the Jet type from the converged value: the Newton map has zero derivative at its fixed
-// point, so the Jet part equals the implicit-function derivative exactly (fitting.md §3 pitfall 12).
+// point, so the Jet part equals the implicit-function derivative exactly (docs/fitting.md §3 pitfall 12).
 // Batch equations DERIVED here, not checked against Ferrara & Preti (1975) or Ferrara, Preti &
 // Schena (1988). Here a is fitted (an effective W0/W_o); internal q = [ln kappa, ln a].
 struct FerraraPreti {

@@ -11,7 +11,7 @@ namespace sievebench::fitting {
 
 // K1, first-order batch kinetics: R(t) = exp(-k t), k > 0 in 1/s.
 // Internal parameter q = [ln k]. First order as the leading approximation of batch sieving is verified
-// (screening-models.md §1, at-minerals.com); the attribution to Kluge is unverified, Gaudin's repeated
+// (docs/screening-models.md §1, at-minerals.com); the attribution to Kluge is unverified, Gaudin's repeated
 // trials give the same form (P2).
 struct FirstOrder {
   static constexpr std::string_view kName = "first_order";

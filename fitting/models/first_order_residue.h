@@ -13,7 +13,7 @@ namespace sievebench::fitting {
 
 // K1b, first order with an unscreenable residue: R(t) = R_inf + (1 - R_inf) exp(-k t), 0 <= R_inf < 1.
 // Internal q = [ln k, logit R_inf]. Widely used form; no verified original attribution
-// (screening-models.md §1: "unverified (widely used)"). R_inf is only identifiable when the window
+// (docs/screening-models.md §1: "unverified (widely used)"). R_inf is only identifiable when the window
 // reaches the plateau; otherwise the fit reports at_bound or ambiguous.
 struct FirstOrderResidue {
   static constexpr std::string_view kName = "first_order_residue";

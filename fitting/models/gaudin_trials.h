@@ -20,7 +20,7 @@ namespace sievebench::fitting {
 // nu = trial (presentation) frequency in 1/s, m = exponent (m = 2 is Gaudin's square-mesh value: the
 // no-wire form (1 - d/a)^2 is verified, the open-area factor (a/(a+w))^2 is derived; a free m is the
 // fit-friendly Subasinghe-type generalisation whose original equations are UNVERIFIED,
-// screening-models.md §1-§2). Needs >= 2 classes with distinct diameters (else nu and m are confounded).
+// docs/screening-models.md §1-§2). Needs >= 2 classes with distinct diameters (else nu and m are confounded).
 // Internal q = [ln nu, m], m in [0.5, 8].
 struct GaudinTrials {
   static constexpr std::string_view kName = "gaudin_trials";

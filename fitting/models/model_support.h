@@ -24,7 +24,7 @@ T logistic(const T& x) {
 inline double logit(double p) { return std::log(p / (1.0 - p)); }
 
 // Internal log-rate/log-time bounds: 1e-6 ... 1e6 in SI units. A safety net well outside any physical
-// screening rate (fitting.md §5.2), not part of a model.
+// screening rate (docs/fitting.md §5.2), not part of a model.
 inline constexpr double kLogLo = -13.815510557964274;  // ln 1e-6
 inline constexpr double kLogHi = 13.815510557964274;   // ln 1e6
 

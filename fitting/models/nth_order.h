@@ -14,7 +14,7 @@ namespace sievebench::fitting {
 // written as R = exp(-L), L = log1p(eps x)/eps with eps = n - 1, x = k' t, which tends to x (first
 // order) as n -> 1. For |eps x| < 1e-4 the series L = x (1 - y/2 + y^2/3 - y^3/4), y = eps x, is used
 // (truncation error ~ y^4/5 < 2e-17 relative): smooth in n through n = 1. For n < 1 the material is
-// exhausted at t* = 1/((1 - n) k'); R = 0 afterwards. Derived (screening-models.md §1, K8); contains
+// exhausted at t* = 1/((1 - n) k'); R = 0 afterwards. Derived (docs/screening-models.md §1); contains
 // K1 (n = 1) and the hyperbolic K7 (n = 2). Internal q = [ln k', n].
 struct NthOrder {
   static constexpr std::string_view kName = "nth_order";

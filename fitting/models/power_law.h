@@ -13,7 +13,7 @@
 namespace sievebench::fitting {
 
 // K3, short-time power law for the passed fraction: E(t) = 1 - R(t) = c t^b, c in s^-b, b > 0.
-// Valid only while E << 1. WINDOW RULE [judgement, fitting.md tag J]: the fit uses the samples from the
+// Valid only while E << 1. WINDOW RULE [judgement, docs/fitting.md §6.1]: the fit uses the samples from the
 // start up to (excluding) the first sample with E > 0.3; metrics, AICc and t_x refer to that window
 // only, so this model is excluded from AICc ranking against full-curve models and has no t50/t90 or
 // predictive error. Internal q = [ln tau_E, b] with c = tau_E^-b (tau_E = time at which the power law

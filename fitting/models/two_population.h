@@ -13,8 +13,8 @@ namespace sievebench::fitting {
 
 // K6, two populations passing in parallel: R(t) = phi exp(-k_fast t) + (1 - phi) exp(-k_slow t).
 // The ordering k_fast > k_slow is built in: internal q = [ln k_fast, d, logit phi] with
-// k_slow = k_fast exp(-e^d) (fitting.md §5.2; removes the label-swap symmetry). phi is the fast fraction.
-// Candidate form for Standish (1985) -- that attribution is UNVERIFIED (screening-models.md §1, §3).
+// k_slow = k_fast exp(-e^d) (docs/fitting.md §5.2; removes the label-swap symmetry). phi is the fast fraction.
+// Candidate form for Standish (1985) -- that attribution is UNVERIFIED (docs/screening-models.md §1, §3).
 struct TwoPopulation {
   static constexpr std::string_view kName = "two_population";
   static constexpr int kNumParams = 3;
@@ -50,7 +50,7 @@ struct TwoPopulation {
     q[2] = logit(u[0]);
   }
   // Curve peeling: log-linear tail (R < 0.3) gives k_slow and 1 - phi; the early excess over the tail
-  // line gives k_fast (fitting.md §5.3).
+  // line gives k_fast (docs/fitting.md §5.3).
   static void initial_guess(const StartData& d, double* q) {
     const auto& c = d.first();
     double b = 0.0;

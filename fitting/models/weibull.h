@@ -11,7 +11,7 @@ namespace sievebench::fitting {
 
 // K2, Weibull / Rosin-Rammler in time (Andreev-type): R(t) = exp(-(t/tau)^n), tau > 0 s, n > 0;
 // equivalently exp(-k t^n) with k = tau^-n. Time-scale parameterisation: corr(ln tau, n) ~ 0.06 vs
-// -0.99 for (ln k, n) (fitting.md §3 pitfall 10). Internal q = [ln tau, n], n in [0.1, 5].
+// -0.99 for (ln k, n) (docs/fitting.md §3 pitfall 10). Internal q = [ln tau, n], n in [0.1, 5].
 // "Most common empirical" sieving model: verified; the Andreev attribution is unverified.
 // t = 0 is branched explicitly: (0/tau)^n with n < 1 has a NaN derivative (pitfall 1).
 struct Weibull {

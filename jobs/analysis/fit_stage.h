@@ -1,5 +1,5 @@
 // The fitting stage: stored residual curves of a run -> fitting::fit_models -> one fits row per
-// (run, scope, model) (design.md §6 step 6).
+// (run, scope, model) (docs/architecture.md §6 step 6).
 //
 // Contract:
 // * Curves fitted: every passing size class (diameter_m < the deck's clear aperture_m from the job's

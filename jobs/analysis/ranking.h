@@ -1,4 +1,4 @@
-// Model ranking over stored fits (fitting.md §5.7): every model against every fitted curve of every
+// Model ranking over stored fits (docs/fitting.md §5.7): every model against every fitted curve of every
 // run of a sweep, overall and broken down by each swept parameter value (the job's axes_json).
 //
 // One comparison = one (run, scope) with its fits; fitting::rank_within_run ranks the models by AICc

@@ -1,4 +1,4 @@
-// Speed-versus-accuracy studies (issue #6): a study is an ordinary sweep whose axes are numerical
+// Speed-versus-accuracy studies: a study is an ordinary sweep whose axes are numerical
 // settings (dt/t_c, integrator, collision time, clump resolution, neighbour skin, ...) with replicate
 // seeds. Every setting (one value per axis; the seeds of a setting are its replicates) is measured
 // against a reference setting by its residual curves and by its cost.

@@ -1,5 +1,5 @@
 // The queue database as the CLI sees it: one object per command invocation, no SQLite types in the
-// interface (cli/ may use jobs/ and db/records.h only; design.md §2).
+// interface (cli/ may use jobs/ and db/records.h only; docs/architecture.md §2).
 #pragma once
 
 #include <functional>

@@ -1,6 +1,6 @@
 // The worker loop: claim -> parse scene -> run (heartbeating the fenced lease) -> store | fail.
 //
-// Contract (design.md §6, queue-and-slurm.md §1):
+// Contract (docs/architecture.md §6, docs/queue-and-slurm.md §1):
 // * Every db call carries the fence (job id, attempt, worker id); a worker that lost its lease
 //   (reaped after expiry, cancelled) stops the run at the next progress call and writes nothing.
 // * A successful run is stored by db::complete in one transaction (runs + classes + samples +

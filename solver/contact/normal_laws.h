@@ -11,7 +11,7 @@ struct NormalForce {
   double elastic = 0.0;  // spring part only (used by rolling resistance) [N]
 };
 
-// Linear spring-dashpot (Cundall & Strack 1979; screening-models.md §4.1):
+// Linear spring-dashpot (Cundall & Strack 1979; docs/screening-models.md §4.1):
 //   F_n = k_n delta - gamma_n v_n,  v_n = v_rel . n (< 0 while approaching).
 // With e = exp(-pi zeta/sqrt(1 - zeta^2)) for a contact that ends at delta = 0. Unclipped (default,
 // as the G1 reference) a small attractive force appears at the end of a contact; with

@@ -16,7 +16,7 @@ inline Vec3 tangential_force(const NoFriction&, const Vec3&, const Vec3&, double
 }
 
 // Linear spring with Coulomb limit (LSCL, Cundall & Strack 1979), as LIGGGHTS `tangential history`
-// without tangential damping (screening-models.md §4.2). Per step, with v_t the tangential relative
+// without tangential damping (docs/screening-models.md §4.2). Per step, with v_t the tangential relative
 // velocity of the contact points (rotation included) and history xi [m]:
 //   xi += v_t dt;  xi -= (xi . n) n            (projected into the current tangent plane)
 //   F_t = -k_t xi;  if |F_t| > mu |F_n|: F_t *= mu |F_n| / |F_t|, xi = -F_t / k_t  (truncated)

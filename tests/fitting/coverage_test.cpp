@@ -115,7 +115,7 @@ INSTANTIATE_TEST_SUITE_P(Registry, FittingCoverage, ::testing::ValuesIn([] {
                          }()),
                          [](const auto& pinfo) { return pinfo.param; });
 
-// fitting.md §5.4 measured 11-22 % coverage for OLS on cumulative counts; we assert < 60 % for both
+// docs/fitting.md §5.4 measured 11-22 % coverage for OLS on cumulative counts; we assert < 60 % for both
 // Weibull parameters (N0 = 2000, M = 100) -- far outside any calibrated band.
 TEST(FittingCoverageDocumenting, OlsOnCumulativeCountsUnderCovers) {
   const ModelInfo& m = find_model("weibull");

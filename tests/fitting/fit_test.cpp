@@ -189,7 +189,7 @@ TEST(FittingDegenerate, PoissonWithoutCountsIsBadInput) {
 }
 
 // Nothing reaches stderr for any degenerate input, even without silence_logging(): Ceres is never
-// handed data it would warn about (fitting.md §3 pitfalls 1-3).
+// handed data it would warn about (docs/fitting.md §3 pitfalls 1-3).
 TEST(FittingDegenerate, NoStderrOutputForDegenerateInputs) {
   std::vector<double> t = testing::time_grid();
   std::vector<FitTarget> targets{single(t, std::vector<double>(t.size(), 1.0)),

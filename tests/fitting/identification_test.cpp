@@ -54,7 +54,7 @@ TEST(FittingModelIdentification, ConfusionMatrixDiagonal) {
     // the others): each one-parameter extension beats it by chance with P(chi2_1 > 2 + small-sample
     // AICc term) ~ 8-16 %, so first_order keeps only roughly half the wins; require >= 40 % (the
     // binomial SD at p ~ 0.6, n = 40 is 7.7 %). Every other model has a distinct shape at this noise
-    // level: >= 75 % (fitting.md §6.1 asks for ~80 % diagonal dominance; 75 % leaves one binomial SD
+    // level: >= 75 % (docs/fitting.md §6.1 asks for ~80 % diagonal dominance; 75 % leaves one binomial SD
     // of 6 %).
     const double minimum = names[a] == "first_order" ? 0.40 : 0.75;
     EXPECT_GE(diag, minimum) << names[a];

@@ -133,7 +133,7 @@ TEST(FittingModelLimits, TwoStageEqualRateLimit) {
   EXPECT_NEAR(predict(m, {k, k2}, t), naive, 1e-12);
 }
 
-// Ferrara-Preti implicit form against the Lambert-W value quoted in screening-models.md §3: a = 5,
+// Ferrara-Preti implicit form against the Lambert-W value quoted in docs/screening-models.md §3: a = 5,
 // kappa t = 0.5 gives R = 0.91727 (5 digits quoted, hence 1e-5); and the residual of
 // ln R + a (R - 1) + kappa t is zero to round-off.
 TEST(FittingModelLimits, FerraraPretiSolvesItsImplicitEquation) {

@@ -254,7 +254,7 @@ TEST(Service, RealSolverTinyScenes) {
   expect_integrity(box);
 }
 
-// The failure classes of the issue with the real DEM solver (no SIEVEBENCH_TEST_FAKE_SOLVER):
+// The failure classes with the real DEM solver (no SIEVEBENCH_TEST_FAKE_SOLVER):
 //  * unstable: 30 fines of the example scene (3 mm, k_n = 1e4 N/m, contact time
 //    t_c = pi sqrt(m_eff / k_n) ~ 1.3e-4 s) stepped with a fixed dt = 2 ms ~ 15 t_c (accepted
 //    only with allow_unsafe_time_step). A sphere landing at ~0.5 m/s moves 1 mm = 0.67 radius per

@@ -35,7 +35,7 @@ TEST(SolverDeckMotion, VelocityAndAccelerationAreDerivatives) {
 }
 
 // G1: |A| = 2 mm at 45 deg, 25 Hz: peak speed 0.314 m/s, 5.03 g, lowest point -1.414 mm, so
-// z_pass = -1 mm - 1.414 mm = -2.414 mm (G1.md).
+// z_pass = -1 mm - 1.414 mm = -2.414 mm (docs/G1.md).
 TEST(SolverDeckMotion, G1Extremes) {
   const DeckMotion m = LinearMotion{25.0, 2.0e-3, std::numbers::pi / 4.0};
   EXPECT_NEAR(peak_deck_speed(m), 0.314159, 1e-6);

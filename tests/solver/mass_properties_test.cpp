@@ -1,4 +1,4 @@
-// Mass properties of unions of spheres against analytic values (screening-models.md §4.5).
+// Mass properties of unions of spheres against analytic values (docs/screening-models.md §4.5).
 #include "solver/shape/mass_properties.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Pure derivations of the linear spring-dashpot parameters (screening-models.md §4.1).
+// Pure derivations of the linear spring-dashpot parameters (docs/screening-models.md §4.1).
 #include "solver/material.h"
 
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 namespace sievebench::solver {
 namespace {
 
-// Worked example of screening-models.md §4.1 / G1.md (values quoted to 5 significant digits, so a
+// Worked example of docs/screening-models.md §4.1 / docs/G1.md (values quoted to 5 significant digits, so a
 // relative tolerance of 1e-4 is the quoting precision).
 TEST(SolverMaterial, WorkedExampleEHalf) {
   EXPECT_NEAR(damping_ratio(0.5), 0.215454, 1e-6);
@@ -22,7 +22,7 @@ TEST(SolverMaterial, WorkedExampleEHalf) {
   const double gamma = normal_damping(1.0e4, m_eff, 0.5);
   EXPECT_NEAR(gamma / 0.18114, 1.0, 1e-4);
   EXPECT_NEAR(contact_time(1.0e4, gamma, m_eff) / 1.3524e-4, 1.0, 1e-4);
-  // Fines against a wall (m_eff = m): G1.md 1.9126e-4 s.
+  // Fines against a wall (m_eff = m): docs/G1.md 1.9126e-4 s.
   const double gamma_w = normal_damping(1.0e4, m, 0.5);
   EXPECT_NEAR(contact_time(1.0e4, gamma_w, m) / 1.9126e-4, 1.0, 1e-4);
 }

@@ -120,7 +120,7 @@ TEST(VerificationClump, RodPassesEndFirstAndRestsFlat) {
   }
 }
 
-// First-trial passage (Gaudin, screening-models.md §6.1.1): bodies dropped without spin at random
+// First-trial passage (Gaudin, docs/screening-models.md §6.1.1): bodies dropped without spin at random
 // positions over a 8 mm / 2 mm-bar square plate, e = 0.1, count those that pass with zero deck
 // contacts. 25 bodies per run, each in its own 20 mm cell (uniform offset over one 10 mm pitch, so
 // uniform relative to the hole lattice; neighbours never meet), 8 seeds = 200 bodies.

@@ -1,4 +1,4 @@
-// Free fall: velocity Verlet integrates constant acceleration exactly (screening-models.md §6.1.6).
+// Free fall: velocity Verlet integrates constant acceleration exactly (docs/screening-models.md §6.1.6).
 #include <gtest/gtest.h>
 
 #include "tests/verification/contact_rig.h"

@@ -1,5 +1,5 @@
 // Coulomb spring friction and torque: sliding deceleration, sliding -> rolling at 5/7 v0, oblique
-// impacts (screening-models.md §6.1.4, §6.2).
+// impacts (docs/screening-models.md §6.1.4, §6.2).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -68,7 +68,7 @@ TEST(VerificationFriction, SlidingSphereRollsAtFiveSevenths) {
 
 // Oblique wall impacts at 1 m/s, no spin, gravity off, sweep of incidence angles from the normal:
 // kinetic energy (translation + rotation) never grows (a known defect of some peer codes,
-// screening-models.md §4.6), e_n stays the normal restitution, and the energy ratio is close to the
+// docs/screening-models.md §4.6), e_n stays the normal restitution, and the energy ratio is close to the
 // LIGGGHTS 3.8.0 values for the same scheme and step (§6.2): band +-0.03 around the peer value,
 // which covers the peer's +-0.5 % onset wobble and our different contact-onset phase.
 TEST(VerificationFriction, ObliqueImpactsNeverGainEnergy) {

@@ -1,5 +1,5 @@
 // Gaudin passage probability: spheres dropped vertically at random positions over a square-aperture
-// deck pass without touching with probability p = ((a - d)/(a + w))^2 (screening-models.md §2, §6.1.1).
+// deck pass without touching with probability p = ((a - d)/(a + w))^2 (docs/screening-models.md §2, §6.1.1).
 #include <gtest/gtest.h>
 
 #include <cmath>

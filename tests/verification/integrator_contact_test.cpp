@@ -1,7 +1,7 @@
 // Single linear spring-dashpot contacts for every integration scheme: restitution and contact time of
 // a head-on sphere pair and of a sphere against the plane at dt = t_c/20, t_c/50, t_c/200 against
 // the analytic values (e = 0.5 by construction of gamma_n, t_c = pi / sqrt(k/m - (gamma/2m)^2);
-// screening-models.md §4.1), with the observed convergence order; energy at e = 1.
+// docs/screening-models.md §4.1), with the observed convergence order; energy at e = 1.
 //
 // Why the orders are what they are: the contact force jumps by gamma v_n at the onset and at the end
 // (no clipping), which caps every scheme at an O(dt) error unless the scheme's force evaluation sees
@@ -179,7 +179,7 @@ TYPED_TEST(VerificationIntegratorContact, ElasticBouncesKeepOrGainEnergyAsTheSch
   }
 }
 
-// The target at G1's step (t_c/20): the best scheme's pair restitution error <= 0.5 %.
+// The target at G1's step (t_c/20): the best scheme's pair restitution error <= 0.5 %.
 TEST(VerificationIntegratorContactTarget, BestSchemeWithinHalfAPercentAtG1Step) {
   double best = 1.0;
   for (std::size_t i = 0; i < kIntegratorCount; ++i)

@@ -1,5 +1,5 @@
 // Free fall under constant gravity for every integration scheme against the scheme's exact discrete
-// solution (screening-models.md §6.1.6). From rest at z_0, after n steps (t = n dt) every scheme here
+// solution (docs/screening-models.md §6.1.6). From rest at z_0, after n steps (t = n dt) every scheme here
 // gives v_n = -g t exactly (the velocity update is a sum of n equal kicks) and
 //   z_n = z_0 - g t^2/2 + c g t dt
 // with c = 0 for velocity Verlet and its corrected variants (exact for constant acceleration) and for

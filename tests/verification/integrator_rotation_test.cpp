@@ -1,5 +1,5 @@
 // Torque-free rotation of an asymmetric rigid clump (I1 < I2 < I3) for every integration scheme
-// (screening-models.md §4.5, §6.1.8): kinetic energy and world angular momentum over 100 rotation
+// (docs/screening-models.md §4.5, §6.1.8): kinetic energy and world angular momentum over 100 rotation
 // periods, and the intermediate-axis instability. Gravity off, the body far from every wall, so
 // the only error is the scheme's rotational treatment (stated in each scheme's header).
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Throw number: a particle riding a sinusoidally vibrating deck first lifts off at the phase
 // sin(w t0) = 1/Gamma after the deck's upward zero crossing, Gamma = A w^2 / g
-// (screening-models.md §6.1.9).
+// (docs/screening-models.md §6.1.9).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Normal restitution and contact duration of the linear spring-dashpot (screening-models.md §4.1,
+// Normal restitution and contact duration of the linear spring-dashpot (docs/screening-models.md §4.1,
 // §6.1.2) for sphere-sphere, sphere-plane and sphere-rim-edge contacts, e in {0.1 ... 0.9}; energy
 // conservation at e = 1.
 #include <gtest/gtest.h>
@@ -114,7 +114,7 @@ class VerificationRestitution : public ::testing::TestWithParam<std::tuple<Geome
 
 // At dt = t_c,min/200 the realised e matches the target: the scheme (velocity Verlet with the
 // half-step velocity in the dashpot, contact detected at whole steps) has an O(dt/t_c) error: at
-// t_c/20 the LIGGGHTS reference is 1-4 % low (screening-models.md §6.2), so at t_c/200 the error
+// t_c/20 the LIGGGHTS reference is 1-4 % low (docs/screening-models.md §6.2), so at t_c/200 the error
 // is ~0.1-0.4 %. Tolerance: 1 % of e (two-sided), plus 0.002 absolute for the smallest e.
 // Contact duration: the overlap is sampled at whole steps, so the count is within +-1 step of the
 // exact t_c = pi / sqrt(k/m - (gamma/2m)^2) plus the same O(dt) scheme error: tolerance 3 dt.
@@ -135,7 +135,7 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 // The same single contact at the G1 step (t_c,min/20): the scheme's known deficit, comparable with
-// LIGGGHTS 3.8.0 (wall 0.494, pair 0.480 at e = 0.5; screening-models.md §6.2). Two-sided band:
+// LIGGGHTS 3.8.0 (wall 0.494, pair 0.480 at e = 0.5; docs/screening-models.md §6.2). Two-sided band:
 // realised e between 0.46 and 0.505 (deficit no larger than the peer's plus its +-0.5 % onset
 // wobble, and no gain beyond 1 %).
 TEST(VerificationRestitutionAtG1Step, DeficitLikePeerScheme) {

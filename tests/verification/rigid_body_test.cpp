@@ -1,4 +1,4 @@
-// Torque-free rigid clumps (screening-models.md §4.5, §6.1.8): energy and angular momentum of an
+// Torque-free rigid clumps (docs/screening-models.md §4.5, §6.1.8): energy and angular momentum of an
 // asymmetric body over many rotation periods, the symmetric top's precession rate and the exact
 // motion of symmetric and spherical tops (velocity Verlet). Gravity off, the body far from every wall.
 #include <gtest/gtest.h>

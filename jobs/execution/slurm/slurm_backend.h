@@ -1,4 +1,4 @@
-// Slurm behind the jobs::Backend interface (queue-and-slurm.md §3).
+// Slurm behind the jobs::Backend interface (docs/queue-and-slurm.md §3).
 //
 // One execution = one *batch*: submit() claims ready queued jobs on the service host (the database
 // never leaves it), packs them `cases_per_task` to an array task, writes one manifest per task

@@ -49,7 +49,7 @@ db::RunRecord small_run() {
   return testing::synthetic_run({{"fines", 0.003, 0.02, [](double t) { return std::exp(-t); }}}, 1.0, 5, 0.0, 1);
 }
 
-// Hand-made fit rows with known AICc: the expected ranks follow from fitting.md §5.7 by hand.
+// Hand-made fit rows with known AICc: the expected ranks follow from docs/fitting.md §5.7 by hand.
 class RankingRowsTest : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -6,7 +6,7 @@ namespace sievebench::jobs::slurm {
 namespace {
 
 // sacct --noheader --parsable2 --format=JobID,JobIDRaw,State,ExitCode,Reason as slurmdbd answers it
-// (Slurm 22.05). Built from the measured records of the team notes (queue-and-slurm.md §4.7: array
+// (Slurm 22.05). Built from measured records (docs/queue-and-slurm.md §4.7: array
 // 1 = 0-5 with task 3 doing `exit 3` -> "1_3|5|FAILED|3:0"; scancel -> job "CANCELLED by 0", its batch
 // step "CANCELLED 0:15") plus the Reason column; the loopback cluster of this repo has no slurmdbd,
 // so this text is not a capture.
