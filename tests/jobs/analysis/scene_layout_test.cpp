@@ -191,12 +191,13 @@ TEST_F(SceneLayoutTest, EveryRunsViewColumnReadsRealSceneDocuments) {
                                            0.0, 1)});
   }
   const auto runs = testing::store_sweep(c(), "layout", R"(["first_order"])", jobs);
+  db::Connection ro = db_.open(db::OpenMode::read_only);
   for (std::size_t i = 0; i < list.size(); ++i) {
     SCOPED_TRACE(list[i].label);
     const sv::Scene& scene = list[i].scene;
     const json doc = json::parse(jobs[i].params_json);
     const db::QueryResult r =
-        db::query_read_only(c(), "SELECT * FROM v_runs WHERE run_id = " + std::to_string(runs[i].value));
+        db::query_read_only(ro, "SELECT * FROM v_runs WHERE run_id = " + std::to_string(runs[i].value));
     ASSERT_EQ(r.rows.size(), 1u);
     int checked = 0;
     for (std::size_t k = 0; k < r.columns.size(); ++k) {
@@ -226,7 +227,7 @@ TEST_F(SceneLayoutTest, EveryRunsViewColumnReadsRealSceneDocuments) {
     }
   }
   // Every column the test describes exists in the view (a column dropped or renamed in SQL fails).
-  const db::QueryResult all = db::query_read_only(c(), "SELECT * FROM v_runs LIMIT 1");
+  const db::QueryResult all = db::query_read_only(ro, "SELECT * FROM v_runs LIMIT 1");
   const std::set<std::string> present(all.columns.begin(), all.columns.end());
   for (const auto& [name, col] : columns()) EXPECT_TRUE(present.count(name)) << name;
   for (const auto& name : kRunColumns) EXPECT_TRUE(present.count(name)) << name;
