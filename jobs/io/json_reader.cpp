@@ -161,20 +161,24 @@ JsonReader::JsonReader(const json& value, std::string pointer) : value_(value), 
 void JsonReader::fail(const std::string& message) const { throw FormatError(pointer_, message); }
 
 void JsonReader::expect_object(std::initializer_list<std::string_view> allowed) const {
-  Reader strict{ReadPolicy::throw_first, {}};
-  Obj o(strict, &value_, pointer_);
-  for (std::string_view key : allowed) o.find(key);
-  o.finish();
+  if (!value_.is_object()) fail("expected an object");
+  for (const auto& [key, v] : value_.items()) {
+    bool known = false;
+    for (auto a : allowed) known = known || a == key;
+    if (!known) throw FormatError(pointer_ + "/" + escape_pointer_token(key), "unknown field");
+  }
 }
 
 void JsonReader::expect_array() const {
-  if (!value_.is_array()) fail(std::string("expected an array, got ") + value_.type_name());
+  if (!value_.is_array()) fail("expected an array");
 }
 
 JsonReader JsonReader::at(std::string_view key) const {
-  Reader strict{ReadPolicy::throw_first, {}};
-  Obj o(strict, &value_, pointer_);
-  return JsonReader(*o.require(key), o.at(key));
+  if (!value_.is_object()) fail("expected an object");
+  const auto it = value_.find(std::string(key));
+  const std::string p = pointer_ + "/" + escape_pointer_token(key);
+  if (it == value_.end()) throw FormatError(p, "missing field");
+  return JsonReader(*it, p);
 }
 
 JsonReader JsonReader::at(std::size_t index) const {
@@ -191,30 +195,29 @@ std::size_t JsonReader::size() const {
 }
 
 double JsonReader::as_double() const {
+  if (value_.is_number()) return value_.get<double>();
   if (value_.is_string()) {
     const auto& s = value_.get_ref<const std::string&>();
     if (s == "nan") return std::numeric_limits<double>::quiet_NaN();
     if (s == "inf") return kInf;
     if (s == "-inf") return -kInf;
   }
-  Reader strict{ReadPolicy::throw_first, {}};
-  return *read_number(strict, value_, pointer_, kAnyFinite);
+  fail("expected a number");
 }
 
 std::int64_t JsonReader::as_int64() const {
-  Reader strict{ReadPolicy::throw_first, {}};
-  return *read_integer(strict, value_, pointer_, std::numeric_limits<std::int64_t>::min(),
-                       std::numeric_limits<std::int64_t>::max());
+  if (value_.is_number_integer()) return value_.get<std::int64_t>();
+  fail("expected an integer");
 }
 
 int JsonReader::as_int() const {
-  Reader strict{ReadPolicy::throw_first, {}};
-  return static_cast<int>(
-      *read_integer(strict, value_, pointer_, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+  const std::int64_t v = as_int64();
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) fail("integer out of range");
+  return static_cast<int>(v);
 }
 
 std::string JsonReader::as_string() const {
-  if (!value_.is_string()) fail(std::string("expected a string, got ") + value_.type_name());
+  if (!value_.is_string()) fail("expected a string");
   return value_.get<std::string>();
 }
 
