@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "jobs/io/csv.h"
 #include "jobs/io/json_reader.h"
 
 namespace sievebench::cli {
@@ -70,16 +71,6 @@ std::string iso_utc(double unix_s) {
   return buf;
 }
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"') out += '"';
-    out += ch;
-  }
-  return out + "\"";
-}
-
 namespace {
 
 nlohmann::json cell_json(const Cell& cell) {
@@ -127,8 +118,7 @@ TableWriter::TableWriter(std::vector<std::string> columns, Format format, std::o
     : columns_(std::move(columns)), format_(format), out_(out), buffer_rows_(buffer_rows) {
   switch (format_) {
     case Format::csv:
-      for (std::size_t i = 0; i < columns_.size(); ++i) out_ << (i ? "," : "") << csv_field(columns_[i]);
-      out_ << "\n";
+      jobs::write_csv_record(out_, columns_);
       break;
     case Format::json: break;
     case Format::table:
@@ -201,10 +191,12 @@ void TableWriter::flush_buffer() {
 
 void TableWriter::row(const std::vector<Cell>& cells) {
   switch (format_) {
-    case Format::csv:
-      for (std::size_t i = 0; i < cells.size(); ++i) out_ << (i ? "," : "") << csv_field(cell_text(cells[i], true));
-      out_ << "\n";
+    case Format::csv: {
+      std::vector<std::string> fields;
+      for (const Cell& c : cells) fields.push_back(cell_text(c, true));
+      jobs::write_csv_record(out_, fields);
       break;
+    }
     case Format::json: {
       // Byte for byte what nlohmann::json::array().dump(2) writes for the whole array.
       nlohmann::json obj = nlohmann::json::object();

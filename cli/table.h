@@ -80,7 +80,4 @@ std::string cell_text(const Cell& cell, bool exact = false);
 // Unix seconds as ISO 8601 UTC to the second ("2026-12-17T13:52:04Z"); "" if not finite.
 std::string iso_utc(double unix_s);
 
-// One CSV field (RFC 4180): quoted, with doubled quotes, when it holds a comma, quote or newline.
-std::string csv_field(const std::string& s);
-
 }  // namespace sievebench::cli

@@ -14,6 +14,7 @@ add_library(sievebench_jobs_io STATIC
   io/atomic_file.cpp
   io/child_process.cpp
   io/canonical.cpp
+  io/csv.cpp
   io/input_file.cpp
   io/json_reader.cpp
   io/json_text.cpp
@@ -41,6 +42,7 @@ add_library(sievebench_jobs_documents STATIC
   documents/gauge_scene.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/gauge_scene_data.cpp
   documents/liggghts_export.cpp
+  documents/packing_csv.cpp
   documents/scene_json.cpp
   documents/sweep_spec.cpp)
 target_link_libraries(sievebench_jobs_documents

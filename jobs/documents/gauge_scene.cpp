@@ -6,7 +6,7 @@
 
 #include "jobs/documents/gauge_scene_data.h"
 #include "jobs/documents/scene_json.h"
-#include "solver/packing_csv.h"
+#include "jobs/documents/packing_csv.h"
 
 namespace sievebench::jobs {
 
@@ -36,7 +36,7 @@ nlohmann::json gauge_scene_json(std::string_view name) {
   if (packing.value("type", "") == "csv") {
     const std::string file = packing.at("path").get<std::string>();
     std::istringstream csv{std::string(embedded(file))};
-    const solver::ImportedPacking imported = solver::read_packing_csv(csv, file);
+    const solver::ImportedPacking imported = read_packing_csv(csv, file);
     nlohmann::json rows = nlohmann::json::array();
     for (const auto& p : imported.particles)
       rows.push_back({p.id, p.size_class + 1, p.diameter_m, p.x_m, p.y_m, p.z_m});

@@ -19,7 +19,7 @@
 #include "jobs/io/json_reader.h"
 #include "jobs/io/json_text.h"
 #include "solver/integrate/integrator.h"
-#include "solver/packing_csv.h"
+#include "jobs/documents/packing_csv.h"
 #include "solver/saved_state.h"
 #include "solver/shape/shape_library.h"
 #include "solver/shape/shape_properties.h"
@@ -283,7 +283,7 @@ sv::ImportedPacking parse_csv_packing(Obj& o, Ctx& c) {
   if (file.is_relative() && !c.options.base_dir.empty()) file = c.options.base_dir / file;
   try {
     std::istringstream in(read_input_file(file, "packing CSV", kMaxCsvInputBytes));
-    packing = sv::read_packing_csv(in, *path);
+    packing = read_packing_csv(in, *path);
   } catch (const InputFileError& e) {
     c.reader.add(pointer, e.what());
     return packing;
@@ -1154,7 +1154,7 @@ solver::Scene parse_scene(const nlohmann::json& document, const ParseOptions& op
   Ctx ctx{reader, options};
   solver::Scene scene = parse_structure(document, ctx);
   if (reader.problems.empty() && options.validate_physics) {
-    reader.problems = from_solver_problems(solver::validate(scene));
+    reader.problems = solver::validate(scene);
     for (Problem& p : reader.problems) relocate_packing_problem(p, document);
   }
   if (!reader.problems.empty()) throw ProblemsError(std::move(reader.problems));

@@ -6,7 +6,6 @@ add_library(sievebench_slurm STATIC
   case_file_names.cpp
   failure_class.cpp
   jobcomp_parse.cpp
-  json_reader.cpp
   manifest.cpp
   result_file.cpp
   run_result_json.cpp

@@ -6,3 +6,4 @@ sievebench_add_test(jobs_auto_resolution_acceptance_test LABELS verification SOU
 sievebench_add_test(jobs_benchmark_test LABELS verification SOURCES benchmark_test.cpp LIBS sievebench::jobs)
 sievebench_add_test(jobs_prediction_test LABELS unit SOURCES prediction_test.cpp LIBS sievebench::jobs)
 sievebench_add_test(jobs_fit_report_test LABELS unit SOURCES fit_report_test.cpp LIBS sievebench::jobs)
+sievebench_add_test(jobs_scene_layout_test LABELS unit SOURCES scene_layout_test.cpp LIBS sievebench::jobs)

@@ -1,11 +1,12 @@
 // Packing CSV reader: values, and errors naming line and column.
-#include "solver/packing_csv.h"
+#include "jobs/documents/packing_csv.h"
 
 #include <gtest/gtest.h>
 
 #include <sstream>
 
-namespace sievebench::solver {
+namespace sievebench::jobs {
+using solver::ImportedPacking;
 namespace {
 
 ImportedPacking parse(const std::string& text) {
@@ -48,6 +49,18 @@ TEST(SolverPackingCsv, ErrorsNameLineAndColumn) {
   EXPECT_EQ(error_of(h + "1,1,3e-3,0,0,0,7\n"), "bed.csv:2: column 'z_m': expected 6 columns, got 7");
 }
 
+// Quoted fields (RFC 4180), a byte-order mark and spaces around fields are accepted.
+TEST(SolverPackingCsv, AcceptsQuotedFields) {
+  const auto p = parse("\xEF\xBB\xBF\"id\",type,d_m,x_m,y_m,z_m\n \"7\" , 2,\"3e-3\",0,0,0.01\n");
+  ASSERT_EQ(p.particles.size(), 1u);
+  EXPECT_EQ(p.particles[0].id, 7);
+  EXPECT_EQ(p.particles[0].size_class, 1);
+  EXPECT_EQ(p.particles[0].diameter_m, 3e-3);
+  EXPECT_EQ(error_of("id,type,d_m,x_m,y_m,z_m\n\"1\"x,1,3e-3,0,0,0\n"), "bed.csv:2: text after a closing quote");
+  EXPECT_EQ(error_of("id,type,d_m,x_m,y_m,z_m\n1,1,3e-3,0,0,\"0\n"),
+            "bed.csv:2: unterminated quoted field (opened on this line)");
+}
+
 TEST(SolverPackingCsv, HeaderRequired) {
   EXPECT_EQ(error_of("1,1,3e-3,0,0,0\n"), "bed.csv:1: expected the header 'id,type,d_m,x_m,y_m,z_m'");
   EXPECT_EQ(error_of("id,type,d,x,y,z\n"), "bed.csv:1: expected the header 'id,type,d_m,x_m,y_m,z_m'");
@@ -69,9 +82,9 @@ TEST(SolverPackingCsv, ErrorsNeverQuoteTheFile) {
 }
 
 }  // namespace
-}  // namespace sievebench::solver
+}  // namespace sievebench::jobs
 
-namespace sievebench::solver {
+namespace sievebench::jobs {
 namespace {
 
 // Optional groups: orientation, velocity, angular velocity, in any group order.
@@ -80,7 +93,7 @@ TEST(SolverPackingCsv, ReadsOrientationAndVelocityColumns) {
       "id,type,d_m,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,qw,qx,qy,qz,wx_rad_s,wy_rad_s,wz_rad_s\n"
       "4,2,3e-3,0.001,0.002,0.01,0.5,-0.25,-1,0.5,0.5,0.5,0.5,10,20,30\n");
   ASSERT_EQ(p.particles.size(), 1u);
-  const PlacedParticle& q = p.particles[0];
+  const solver::PlacedParticle& q = p.particles[0];
   EXPECT_EQ(q.vx_m_s, 0.5);
   EXPECT_EQ(q.vy_m_s, -0.25);
   EXPECT_EQ(q.vz_m_s, -1.0);
@@ -107,4 +120,4 @@ TEST(SolverPackingCsv, IncompleteOrRepeatedGroupsAreHeaderErrors) {
 }
 
 }  // namespace
-}  // namespace sievebench::solver
+}  // namespace sievebench::jobs
