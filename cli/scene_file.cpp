@@ -27,7 +27,7 @@ solver::Scene load_scene_file(const std::filesystem::path& path) {
 
 std::size_t print_scene_warnings(const solver::Scene& scene, const std::string& context, std::ostream& err) {
   const std::vector<solver::Problem> warnings = solver::sanity_warnings(scene);
-  for (const solver::Problem& w : warnings) err << "warning: " << context << ": " << w.path << ": " << w.message << "\n";
+  for (const solver::Problem& w : warnings) err << "warning: " << context << ": " << w.pointer << ": " << w.message << "\n";
   return warnings.size();
 }
 

@@ -599,7 +599,7 @@ std::vector<JobSpec> expand(const SweepSpec& sweep) {
       continue;
     }
     std::vector<std::string> warnings;
-    for (const solver::Problem& w : solver::sanity_warnings(scene)) warnings.push_back(w.path + ": " + w.message);
+    for (const solver::Problem& w : solver::sanity_warnings(scene)) warnings.push_back(w.pointer + ": " + w.message);
     for (std::uint64_t seed : sweep.seeds) {
       scene.run.seed = seed;
       const json canonical = scene_to_json(scene);

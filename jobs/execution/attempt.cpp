@@ -109,7 +109,7 @@ AttemptOutcome run_attempt(std::string_view scene_json, const AttemptContext& ct
     }
   } catch (const solver::SceneError& e) {
     std::string msg = e.what();
-    for (const auto& p : e.problems()) msg += "\n" + p.path + ": " + p.message;
+    for (const auto& p : e.problems()) msg += "\n" + p.pointer + ": " + p.message;
     return failure(db::FailureClass::invalid_scene, msg);
   } catch (const std::bad_alloc&) {
     return failure(db::FailureClass::out_of_memory, "out of memory (std::bad_alloc) in the run");

@@ -76,7 +76,8 @@ Vtp read_vtp(const std::string& bytes) {
   if (std::regex_search(header, m, std::regex("Name=\"TimeValue\"[^>]*>([^<]*)<"))) v.time_s = std::stod(m[1]);
   // Section of each DataArray: the nearest enclosing PointData / CellData / Points / Verts / ... tag.
   std::string section;
-  for (std::sregex_iterator it(header.begin(), header.end(), std::regex("<(/?)(\\w+)([^>]*)>")), e; it != e; ++it) {
+  static const std::regex pattern_79("<(/?)(\\w+)([^>]*)>");
+  for (std::sregex_iterator it(header.begin(), header.end(), pattern_79), e; it != e; ++it) {
     const std::string close = (*it)[1], name = (*it)[2], rest = (*it)[3];
     if (name != "DataArray") {
       if (close.empty() && rest.find('/') == std::string::npos) section = name;
@@ -159,7 +160,8 @@ TEST_F(VtkOutput, BinaryFramesParseWithEveryFieldDeckAndPassages) {
   ASSERT_TRUE(fs::exists(d / "frames.pvd"));
   const std::string pvd = slurp(d / "frames.pvd");
   std::vector<std::pair<double, std::string>> parts0, parts1;
-  for (std::sregex_iterator it(pvd.begin(), pvd.end(), std::regex("<DataSet timestep=\"([^\"]+)\" part=\"(\\d)\" file=\"([^\"]+)\"/>")), e;
+  static const std::regex pattern_162("<DataSet timestep=\"([^\"]+)\" part=\"(\\d)\" file=\"([^\"]+)\"/>");
+  for (std::sregex_iterator it(pvd.begin(), pvd.end(), pattern_162), e;
        it != e; ++it) {
     ((*it)[2] == "0" ? parts0 : parts1).emplace_back(std::stod((*it)[1]), (*it)[3]);
   }

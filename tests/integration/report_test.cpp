@@ -159,11 +159,13 @@ TEST_F(ReportCommand, SelfContainedAndEveryUserStringEscaped) {
 TEST_F(ReportCommand, EveryLinkTargetExistsAndChartsAreInline) {
   ASSERT_FALSE(html_.empty());
   std::set<std::string> ids;
-  for (std::sregex_iterator it(html_.begin(), html_.end(), std::regex("\\sid=[\"']([^\"']+)[\"']")), e; it != e; ++it) {
+  static const std::regex pattern_162("\\sid=[\"']([^\"']+)[\"']");
+  for (std::sregex_iterator it(html_.begin(), html_.end(), pattern_162), e; it != e; ++it) {
     EXPECT_TRUE(ids.insert((*it)[1]).second) << "duplicate id " << (*it)[1];
   }
   int links = 0;
-  for (std::sregex_iterator it(html_.begin(), html_.end(), std::regex("href=[\"']([^\"']*)[\"']")), e; it != e; ++it) {
+  static const std::regex pattern_167("href=[\"']([^\"']*)[\"']");
+  for (std::sregex_iterator it(html_.begin(), html_.end(), pattern_167), e; it != e; ++it) {
     const std::string target = (*it)[1];
     ASSERT_FALSE(target.empty());
     ASSERT_EQ(target[0], '#') << "link leaves the page: " << target;

@@ -177,7 +177,7 @@ TEST(SolverSavedState, ClassMismatchIsASceneProblem) {
   other.particles.classes[1].name = "rods";
   const auto problems = validate(other);
   ASSERT_EQ(problems.size(), 1u);
-  EXPECT_EQ(problems[0].path, "/particles/packing/path");
+  EXPECT_EQ(problems[0].pointer, "/particles/packing/path");
 }
 
 }  // namespace

@@ -210,7 +210,7 @@ TEST(SolverSizeDistribution, ValidateNamesDistributionAndIntervalPointers) {
   s.particles.classes[0].distribution->law = NormalSize{3e-3, -1.0};
   auto pointers = [](const Scene& sc) {
     std::string out;
-    for (const Problem& p : validate(sc)) out += p.path + ";";
+    for (const Problem& p : validate(sc)) out += p.pointer + ";";
     return out;
   };
   EXPECT_EQ(pointers(s), "/particles/classes/0/diameter/sd_m;");

@@ -6,7 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include "scene_equality.h"
 #include "solver/insertion.h"
 
 namespace sievebench::jobs {
