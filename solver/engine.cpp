@@ -526,8 +526,8 @@ void Engine::index_pairs() {
 // the row (i, j) by j -- followed by its walls; (3) per body, its members. The worst overlap is
 // reduced per chunk and combined in chunk order, pairs before walls, as the serial scan meets them.
 template <class N, class T, class R>
-void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& tangential,
-                            const std::vector<R>& rolling) {
+__attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& tangential,
+                                                     const std::vector<R>& rolling) {
   ParticleState& p = state_;
   const int n = p.size();
   const int nt = threads_;
@@ -560,9 +560,10 @@ void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& 
 
   const DeckKinematics dk = deck_state();
   const Vec3 X = dk.displacement, V = dk.velocity;
-  // Deck, side-wall and blanking-plate contacts of sphere i, added to its force and torque.
-  auto wall_contacts = [&](int i, WorstOverlap& w) __attribute__((always_inline)) {
-    FeatureContact fc[kMaxDeckContacts + 5];
+  // Deck, side-wall and blanking-plate contacts of sphere i, added to its force and torque; fc is
+  // scratch of kMaxDeckContacts + 5 entries owned by the caller (one per thread), so that the loop
+  // over spheres does not construct the array for every sphere.
+  auto wall_contacts = [&](int i, WorstOverlap& w, FeatureContact* fc) __attribute__((always_inline)) {
     const Vec3 rel = p.x[i] - X;
     const double r = p.radius[i];
     int m = 0;
@@ -648,6 +649,54 @@ void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& 
   };
 
   auto& pairs = neighbors_.pairs();
+  // The threaded passes as a function of their own (noinline): inlined here, they would double the
+  // size of this function and GCC would stop inlining the contact kernels into the serial loop
+  // (G1 single-thread 1.5x slower, BENCHMARKS.md "Threads").
+  auto threaded = [&]() __attribute__((noinline)) {
+    if (!pairs_indexed_) index_pairs();
+    const int np = static_cast<int>(pairs.size());
+    pair_cf_.resize(np);
+    worst_parts_.assign(2 * nt, WorstOverlap{max_overlap_ratio_, -1});
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+    for (int t = 0; t < nt; ++t) {
+      WorstOverlap w{max_overlap_ratio_, -1};
+      for (int k = chunk_begin(np, nt, t), end = chunk_begin(np, nt, t + 1); k < end; ++k) {
+        double ratio = 0.0;
+        if (pair_contact(pairs[k], pair_cf_[k], ratio)) w.take(ratio, pairs[k].i);
+      }
+      worst_parts_[t] = w;
+    }
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+    for (int t = 0; t < nt; ++t) {
+      WorstOverlap w{max_overlap_ratio_, -1};
+      FeatureContact fc[kMaxDeckContacts + 5];
+      for (int i = chunk_begin(n, nt, t), end = chunk_begin(n, nt, t + 1); i < end; ++i) {
+        Vec3 f = i < n_free_ ? Vec3(p.mass[i] * gravity_) : Vec3(Vec3::Zero());
+        Vec3 tq = Vec3::Zero();
+        for (int c = col_start_[i]; c < col_start_[i + 1]; ++c) {
+          const int k = col_pairs_[c];
+          if (!pairs[k].touching) continue;
+          f -= pair_cf_[k].force;
+          tq += pair_cf_[k].torque_j;
+        }
+        for (int k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+          if (!pairs[k].touching) continue;
+          f += pair_cf_[k].force;
+          tq += pair_cf_[k].torque_i;
+        }
+        p.force[i] = f;
+        p.torque[i] = tq;
+        wall_contacts(i, w, fc);
+      }
+      worst_parts_[nt + t] = w;
+    }
+    const int nb = bodies_.size();
+#pragma omp parallel for num_threads(nt) schedule(static)
+    for (int k = 0; k < nb; ++k) body_forces(k);
+    for (const WorstOverlap& w : worst_parts_)
+      if (w.index >= 0) worst.take(w.ratio, w.index);
+  };
+
   if (nt == 1) {
     for (int i = 0; i < n_free_; ++i) {
       p.force[i] = p.mass[i] * gravity_;
@@ -667,50 +716,11 @@ void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& 
       p.torque[e.j] += cf.torque_j;
       worst.take(ratio, e.i);
     }
-    for (int i = 0; i < n; ++i) wall_contacts(i, worst);
+    FeatureContact fc[kMaxDeckContacts + 5];
+    for (int i = 0; i < n; ++i) wall_contacts(i, worst, fc);
     for (int k = 0; k < bodies_.size(); ++k) body_forces(k);
   } else {
-    if (!pairs_indexed_) index_pairs();
-    const int np = static_cast<int>(pairs.size());
-    pair_cf_.resize(np);
-    worst_parts_.assign(2 * nt, WorstOverlap{max_overlap_ratio_, -1});
-#pragma omp parallel for num_threads(nt) schedule(static, 1)
-    for (int t = 0; t < nt; ++t) {
-      WorstOverlap w{max_overlap_ratio_, -1};
-      for (int k = chunk_begin(np, nt, t), end = chunk_begin(np, nt, t + 1); k < end; ++k) {
-        double ratio = 0.0;
-        if (pair_contact(pairs[k], pair_cf_[k], ratio)) w.take(ratio, pairs[k].i);
-      }
-      worst_parts_[t] = w;
-    }
-#pragma omp parallel for num_threads(nt) schedule(static, 1)
-    for (int t = 0; t < nt; ++t) {
-      WorstOverlap w{max_overlap_ratio_, -1};
-      for (int i = chunk_begin(n, nt, t), end = chunk_begin(n, nt, t + 1); i < end; ++i) {
-        Vec3 f = i < n_free_ ? Vec3(p.mass[i] * gravity_) : Vec3(Vec3::Zero());
-        Vec3 tq = Vec3::Zero();
-        for (int c = col_start_[i]; c < col_start_[i + 1]; ++c) {
-          const int k = col_pairs_[c];
-          if (!pairs[k].touching) continue;
-          f -= pair_cf_[k].force;
-          tq += pair_cf_[k].torque_j;
-        }
-        for (int k = row_start_[i]; k < row_start_[i + 1]; ++k) {
-          if (!pairs[k].touching) continue;
-          f += pair_cf_[k].force;
-          tq += pair_cf_[k].torque_i;
-        }
-        p.force[i] = f;
-        p.torque[i] = tq;
-        wall_contacts(i, w);
-      }
-      worst_parts_[nt + t] = w;
-    }
-    const int nb = bodies_.size();
-#pragma omp parallel for num_threads(nt) schedule(static)
-    for (int k = 0; k < nb; ++k) body_forces(k);
-    for (const WorstOverlap& w : worst_parts_)
-      if (w.index >= 0) worst.take(w.ratio, w.index);
+    threaded();
   }
   if (worst.index >= 0) {
     max_overlap_ratio_ = worst.ratio;
