@@ -28,8 +28,7 @@ solver::Scene g1_scene() {
   c.restitution = 0.5;
   c.friction = 0.5;
   c.rolling_friction = 0.0;
-  c.normal_stiffness_n_per_m = 1.0e4;
-  c.tangential_stiffness_ratio = 2.0 / 7.0;
+  c.law = LinearSpringParams{1.0e4, std::nullopt, 2.0 / 7.0};
   s.material.particle_particle = c;
   s.material.particle_wall = c;
   s.material.clip_attractive_normal_force = false;

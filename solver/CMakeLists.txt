@@ -1,5 +1,6 @@
 add_library(sievebench_solver STATIC
   contact/collide.cpp
+  contact/impact.cpp
   deck/deck_geometry.cpp
   deck/deck_motion.cpp
   engine.cpp

@@ -46,9 +46,10 @@ Engine::Engine(const Scene& scene, const std::vector<PlacedParticle>& particles)
   wall_kind0_ = static_cast<int>(laws.size());
   for (const auto& p : material_.particle_wall)
     laws.push_back(make_contact_law(p, m.clip_attractive_normal_force, use_friction, use_rolling));
-  normal_laws_ = make_law_table<NormalLaw>(laws, [](const ContactLaw& l) -> const NormalLaw& { return l.normal; });
-  tangential_laws_ =
-      make_law_table<TangentialLaw>(laws, [](const ContactLaw& l) -> const TangentialLaw& { return l.tangential; });
+  normal_laws_ = make_law_table<NormalLaw, MixedLawTable<NormalLaw>>(
+      laws, [](const ContactLaw& l) -> const NormalLaw& { return l.normal; });
+  tangential_laws_ = make_law_table<TangentialLaw, MixedLawTable<TangentialLaw>>(
+      laws, [](const ContactLaw& l) -> const TangentialLaw& { return l.tangential; });
   rolling_laws_ = make_law_table<RollingLaw>(laws, [](const ContactLaw& l) -> const RollingLaw& { return l.rolling; });
 
   dt_ = resolve_time_step(scene.run, material_.min_contact_time_s);
@@ -240,8 +241,16 @@ void Engine::step() {
 }
 
 void Engine::forces() {
-  std::visit([&](const auto& n, const auto& t, const auto& r) { compute_forces(n, t, r); }, normal_laws_,
-             tangential_laws_, rolling_laws_);
+  // Only combinations a scene can form are instantiated: one law's normal and tangential parts (or
+  // no friction), or both axes mixed.
+  std::visit(
+      [&](const auto& n, const auto& t, const auto& r) {
+        using N = typename std::decay_t<decltype(n)>::value_type;
+        using T = typename std::decay_t<decltype(t)>::value_type;
+        if constexpr (laws_compatible<N, T>) compute_forces(n, t, r);
+        else throw std::logic_error("Engine: normal and tangential law tables of different laws");
+      },
+      normal_laws_, tangential_laws_, rolling_laws_);
 }
 
 template <class N, class T, class R>

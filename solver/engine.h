@@ -122,8 +122,8 @@ class Engine {
   std::vector<int> body_old_to_new_;
   NeighborList neighbors_;
   MaterialTable material_;
-  LawTable<NormalLaw> normal_laws_;
-  LawTable<TangentialLaw> tangential_laws_;
+  MixedLawTable<NormalLaw> normal_laws_;
+  MixedLawTable<TangentialLaw> tangential_laws_;
   LawTable<RollingLaw> rolling_laws_;
   Integrator integrator_ = VelocityVerlet{};  // mutable scheme state (integrate/integrator.h)
   DeckGeometry deck_;

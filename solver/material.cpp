@@ -18,44 +18,27 @@ double effective_mass(double m_i, double m_j) {
   return m_i * m_j / (m_i + m_j);
 }
 
-double damping_ratio(double restitution) {
-  const double l = std::log(restitution);
-  return -l / std::sqrt(std::numbers::pi * std::numbers::pi + l * l);
-}
-
-double normal_damping(double stiffness_n_per_m, double m_eff_kg, double restitution) {
-  return 2.0 * damping_ratio(restitution) * std::sqrt(stiffness_n_per_m * m_eff_kg);
-}
-
-double contact_time(double stiffness_n_per_m, double damping_n_s_per_m, double m_eff_kg) {
-  const double beta = damping_n_s_per_m / (2.0 * m_eff_kg);
-  const double w2 = stiffness_n_per_m / m_eff_kg - beta * beta;
-  if (!(w2 > 0.0)) return std::numeric_limits<double>::infinity();
-  return std::numbers::pi / std::sqrt(w2);
-}
-
-double stiffness_for_contact_time(double contact_time_s, double m_eff_kg, double restitution) {
-  const double l = std::log(restitution) / contact_time_s;
-  const double w = std::numbers::pi / contact_time_s;
-  return m_eff_kg * (w * w + l * l);
-}
-
-double derive_stiffness(const ContactParams& params, double m_eff_lightest_kg) {
-  if (params.normal_stiffness_n_per_m) return *params.normal_stiffness_n_per_m;
-  return stiffness_for_contact_time(*params.collision_time_s, m_eff_lightest_kg, params.restitution);
-}
-
 namespace {
 
-PairParams make_pair(const ContactParams& c, double k_n, double m_eff) {
+// Pair of bodies (mass, contact radius) i with j; j's mass +infinity for a wall (then R* = r_i).
+PairScale pair_scale(double m_i, double r_i, double m_j, double r_j, double density) {
+  PairScale s;
+  s.m_eff_kg = effective_mass(m_i, m_j);
+  s.r_eff_m = std::isinf(m_j) ? r_i : r_i * r_j / (r_i + r_j);
+  s.r_min_m = std::isinf(m_j) ? r_i : std::min(r_i, r_j);
+  s.density_kg_m3 = density;
+  return s;
+}
+
+// The pair kind's law derives the pair's coefficients and its contact time (exhaustive over laws).
+PairParams make_pair(const ContactParams& c, const PairScale& lightest, const PairScale& pair) {
   PairParams p;
-  p.k_n = k_n;
-  p.m_eff = m_eff;
-  p.gamma_n = normal_damping(k_n, m_eff, c.restitution);
-  p.k_t = c.tangential_stiffness_ratio * k_n;
+  p.law = std::visit([&](const auto& law) -> PairCoefficients { return derive_coefficients(law, c, lightest, pair); },
+                     c.law);
   p.mu = c.friction;
   p.mu_r = c.rolling_friction;
-  p.contact_time = contact_time(k_n, p.gamma_n, m_eff);
+  p.m_eff = pair.m_eff_kg;
+  p.contact_time = std::visit([&](const auto& k) { return contact_time(k, pair); }, p.law);
   return p;
 }
 
@@ -64,44 +47,55 @@ PairParams make_pair(const ContactParams& c, double k_n, double m_eff) {
 MaterialTable derive_material(const Scene& scene) {
   MaterialTable t;
   const auto& classes = scene.particles.classes;
+  const double rho = scene.particles.density_kg_m3;
   t.n_classes = static_cast<int>(classes.size());
   for (const auto& c : classes) {
     if (std::holds_alternative<SphereShape>(c.shape)) {
-      t.class_mass_kg.push_back(sphere_mass(c.diameter_m, scene.particles.density_kg_m3));
+      t.class_mass_kg.push_back(sphere_mass(c.diameter_m, rho));
       t.member_mass_kg.push_back(t.class_mass_kg.back());
+      t.contact_radius_m.push_back(0.5 * c.diameter_m);
     } else {
-      const ShapeProperties sp = shape_properties(c.shape, c.diameter_m, scene.particles.density_kg_m3);
+      const ShapeProperties sp = shape_properties(c.shape, c.diameter_m, rho);
       t.class_mass_kg.push_back(sp.mass_kg);
       t.member_mass_kg.push_back(sp.min_member_mass_kg);
+      t.contact_radius_m.push_back(0.5 * sp.min_member_diameter_m);
     }
   }
   if (t.n_classes == 0) return t;
-  const double m_min = *std::min_element(t.class_mass_kg.begin(), t.class_mass_kg.end());
+  const int lightest =
+      static_cast<int>(std::min_element(t.class_mass_kg.begin(), t.class_mass_kg.end()) - t.class_mass_kg.begin());
+  const double m_min = t.class_mass_kg[lightest], r_light = t.contact_radius_m[lightest];
   const double inf = std::numeric_limits<double>::infinity();
-  const double k_pp = derive_stiffness(scene.material.particle_particle, effective_mass(m_min, m_min));
-  const double k_pw = derive_stiffness(scene.material.particle_wall, m_min);
-  t.min_contact_time_s = inf;
+  const ContactParams& cpp = scene.material.particle_particle;
+  const ContactParams& cpw = scene.material.particle_wall;
+  const PairScale light_pp = pair_scale(m_min, r_light, m_min, r_light, rho);
+  const PairScale light_pw = pair_scale(m_min, r_light, inf, 0.0, rho);
+  t.min_contact_time_pp_s = inf;
+  t.min_contact_time_pw_s = inf;
   t.particle_particle.resize(static_cast<size_t>(t.n_classes * t.n_classes));
   for (int i = 0; i < t.n_classes; ++i) {
+    const double ri = t.contact_radius_m[i];
     for (int j = 0; j < t.n_classes; ++j) {
-      const double m = effective_mass(t.class_mass_kg[i], t.class_mass_kg[j]);
-      t.particle_particle[i * t.n_classes + j] = make_pair(scene.material.particle_particle, k_pp, m);
-      t.min_contact_time_s = std::min(t.min_contact_time_s, t.particle_particle[i * t.n_classes + j].contact_time);
+      const PairScale s = pair_scale(t.class_mass_kg[i], ri, t.class_mass_kg[j], t.contact_radius_m[j], rho);
+      t.particle_particle[i * t.n_classes + j] = make_pair(cpp, light_pp, s);
+      t.min_contact_time_pp_s = std::min(t.min_contact_time_pp_s, t.particle_particle[i * t.n_classes + j].contact_time);
     }
-    t.particle_wall.push_back(make_pair(scene.material.particle_wall, k_pw, effective_mass(t.class_mass_kg[i], inf)));
-    t.min_contact_time_s = std::min(t.min_contact_time_s, t.particle_wall.back().contact_time);
+    t.particle_wall.push_back(make_pair(cpw, light_pw, pair_scale(t.class_mass_kg[i], ri, inf, 0.0, rho)));
+    t.min_contact_time_pw_s = std::min(t.min_contact_time_pw_s, t.particle_wall.back().contact_time);
   }
   // Clumps: the time step must also resolve a contact of the lightest member spheres taken alone
   // (screening-models.md §4.4): t_c of two / one such members with their own damping.
   for (int i = 0; i < t.n_classes; ++i) {
     if (t.member_mass_kg[i] == t.class_mass_kg[i]) continue;
+    const double ri = t.contact_radius_m[i];
     for (int j = 0; j < t.n_classes; ++j) {
-      const double m = effective_mass(t.member_mass_kg[i], t.member_mass_kg[j]);
-      t.min_contact_time_s = std::min(t.min_contact_time_s, make_pair(scene.material.particle_particle, k_pp, m).contact_time);
+      const PairScale s = pair_scale(t.member_mass_kg[i], ri, t.member_mass_kg[j], t.contact_radius_m[j], rho);
+      t.min_contact_time_pp_s = std::min(t.min_contact_time_pp_s, make_pair(cpp, light_pp, s).contact_time);
     }
-    t.min_contact_time_s =
-        std::min(t.min_contact_time_s, make_pair(scene.material.particle_wall, k_pw, t.member_mass_kg[i]).contact_time);
+    t.min_contact_time_pw_s = std::min(
+        t.min_contact_time_pw_s, make_pair(cpw, light_pw, pair_scale(t.member_mass_kg[i], ri, inf, 0.0, rho)).contact_time);
   }
+  t.min_contact_time_s = std::min(t.min_contact_time_pp_s, t.min_contact_time_pw_s);
   return t;
 }
 

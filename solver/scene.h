@@ -143,20 +143,44 @@ struct Particles {
 
 // ---- material / contact parameters ------------------------------------------------------------
 
-// Contact parameters for one kind of pair (particle-particle or particle-wall).
-// Users give restitution and either a normal stiffness or a target collision time; the solver
-// derives k_n and the per-pair damping once (solver/material.h):
+// Contact parameters for one kind of pair (particle-particle or particle-wall): the keys every law
+// shares (restitution, friction, rolling) and the parameters of the chosen normal law (one struct per
+// law, picked by the keyword `normal_law`; each law derives its per-pair coefficients and contact
+// time itself, solver/contact/*_law.h).
+
+// "linear": spring-dashpot (solver/contact/linear_law.h). Users give either a normal stiffness or a
+// target collision time; the solver derives k_n and the per-pair damping once:
 //   gamma_n = 2 zeta sqrt(k_n m_eff),  zeta = -ln e / sqrt(pi^2 + ln^2 e)
 // With `collision_time_s` the stiffness is chosen so that the LIGHTEST pair of this kind (two of the
 // smallest particles, or the smallest particle against a wall) has exactly that contact time:
 //   k_n = m_eff (pi^2 / t_c^2 + (ln e / t_c)^2).
+struct LinearSpringParams {
+  static constexpr const char* keyword = "linear";
+  std::optional<double> normal_stiffness_n_per_m;  // k_n > 0
+  std::optional<double> collision_time_s;          // t_c > 0 (exclusive with the stiffness)
+  double tangential_stiffness_ratio = 2.0 / 7.0;   // k_t / k_n
+  bool operator==(const LinearSpringParams&) const = default;
+};
+
+// "hertz": Hertz-Mindlin (no slip) with Tsuji damping, as LIGGGHTS `model hertz tangential history`
+// (solver/contact/hertz_law.h, docs/hertz-mindlin.md). Both bodies of the pair kind are taken to be
+// of this material: E* = E / (2 (1 - nu^2)), G* = E / (4 (2 - nu)(1 + nu)).
+struct HertzMindlinParams {
+  static constexpr const char* keyword = "hertz";
+  double youngs_modulus_pa = 0.0;  // E > 0
+  double poisson_ratio = 0.25;     // nu in (-1, 0.5]
+  bool operator==(const HertzMindlinParams&) const = default;
+};
+
+// One alternative per normal law; a new law adds its struct here and its header in solver/contact.
+using NormalLawParams = std::variant<LinearSpringParams, HertzMindlinParams>;
+
 struct ContactParams {
   double restitution = 0.5;            // e in (0, 1]
   double friction = 0.5;               // Coulomb sliding coefficient mu >= 0
   double rolling_friction = 0.0;       // constant-directional-torque coefficient mu_r >= 0
-  std::optional<double> normal_stiffness_n_per_m;  // k_n > 0
-  std::optional<double> collision_time_s;          // t_c > 0 (exclusive with the stiffness)
-  double tangential_stiffness_ratio = 2.0 / 7.0;   // k_t / k_n
+  NormalLawParams law = LinearSpringParams{};
+  bool operator==(const ContactParams&) const = default;
 };
 
 struct Material {

@@ -9,6 +9,7 @@
 
 #include "solver/deck/deck_geometry.h"
 #include "solver/deck/deck_motion.h"
+#include "solver/engine.h"
 #include "solver/integrate/integrator.h"
 #include "solver/material.h"
 #include "solver/shape/shape_library.h"
@@ -74,15 +75,9 @@ class Checker {
 
 std::string deg(double rad) { return num(rad * 180.0 / std::numbers::pi) + " deg"; }
 
-bool check_contact(Checker& c, const std::string& prefix, const ContactParams& p) {
-  bool ok = true;
-  if (!(std::isfinite(p.restitution) && p.restitution > 0.0 && p.restitution <= 1.0)) {
-    c.add(prefix + "/restitution", "must be in (0, 1], got " + num(p.restitution));
-    ok = false;
-  }
-  c.non_negative(prefix + "/friction", p.friction);
-  c.non_negative(prefix + "/rolling_friction", p.rolling_friction);
-  ok &= c.positive(prefix + "/tangential_stiffness_ratio", p.tangential_stiffness_ratio);
+// Parameters of each normal law (one overload per NormalLawParams alternative).
+bool check_law(Checker& c, const std::string& prefix, const LinearSpringParams& p) {
+  bool ok = c.positive(prefix + "/tangential_stiffness_ratio", p.tangential_stiffness_ratio);
   if (p.normal_stiffness_n_per_m.has_value() == p.collision_time_s.has_value()) {
     c.add(prefix + "/normal_stiffness_n_per_m", "give exactly one of normal_stiffness_n_per_m or collision_time_s");
     ok = false;
@@ -91,6 +86,33 @@ bool check_contact(Checker& c, const std::string& prefix, const ContactParams& p
   } else {
     ok &= c.positive(prefix + "/collision_time_s", *p.collision_time_s);
   }
+  return ok;
+}
+
+bool check_law(Checker& c, const std::string& prefix, const HertzMindlinParams& p) {
+  bool ok = c.positive(prefix + "/youngs_modulus_pa", p.youngs_modulus_pa);
+  if (!(std::isfinite(p.poisson_ratio) && p.poisson_ratio > -1.0 && p.poisson_ratio <= 0.5)) {
+    c.add(prefix + "/poisson_ratio", "must be in (-1, 0.5], got " + num(p.poisson_ratio));
+    ok = false;
+  }
+  return ok;
+}
+
+// The field that sets a law's stiffness (where a contact time that cannot be resolved is reported).
+std::string stiffness_field(const LinearSpringParams& p) {
+  return p.normal_stiffness_n_per_m ? "/normal_stiffness_n_per_m" : "/collision_time_s";
+}
+std::string stiffness_field(const HertzMindlinParams&) { return "/youngs_modulus_pa"; }
+
+bool check_contact(Checker& c, const std::string& prefix, const ContactParams& p) {
+  bool ok = true;
+  if (!(std::isfinite(p.restitution) && p.restitution > 0.0 && p.restitution <= 1.0)) {
+    c.add(prefix + "/restitution", "must be in (0, 1], got " + num(p.restitution));
+    ok = false;
+  }
+  c.non_negative(prefix + "/friction", p.friction);
+  c.non_negative(prefix + "/rolling_friction", p.rolling_friction);
+  ok &= std::visit([&](const auto& law) { return check_law(c, prefix, law); }, p.law);
   return ok;
 }
 
@@ -373,11 +395,35 @@ double expected_particle_count(const Scene& s, const MaterialTable& table) {
   return n;
 }
 
+// One pair of a kind as a law's per-pair check sees it (cj = -1: against a wall).
+struct PairText {
+  const char* prefix;
+  int ci = 0, cj = 0;
+  double r_i_m = 0.0, r_j_m = 0.0, m_eff_kg = 0.0;
+};
+
+// Per-law checks of one derived pair. Linear: nothing beyond the kind's contact time.
+bool check_pair(Checker&, const PairText&, const LinearCoefficients&) { return true; }
+
+// Hertz: the overlap of an undamped impact at the reference speed must stay below the engine's
+// instability limit (a very soft E lets spheres interpenetrate).
+bool check_pair(Checker& c, const PairText& p, const HertzCoefficients& k) {
+  const double r_eff = p.cj < 0 ? p.r_i_m : p.r_i_m * p.r_j_m / (p.r_i_m + p.r_j_m);
+  const double r_min = p.cj < 0 ? p.r_i_m : std::min(p.r_i_m, p.r_j_m);
+  const double ratio = hertz_max_overlap(p.m_eff_kg, r_eff, k.e_star_pa, kHertzReferenceSpeed_m_s) / r_min;
+  if (ratio <= kUnstableOverlapRatio) return true;
+  c.add(std::string(p.prefix) + "/youngs_modulus_pa",
+        "is too soft: an impact at " + num(kHertzReferenceSpeed_m_s) + " m/s overlaps " + num(ratio) +
+            " of the smaller radius (class " + std::to_string(p.ci) +
+            (p.cj < 0 ? std::string(" against a wall") : " with class " + std::to_string(p.cj)) + "), more than " +
+            num(kUnstableOverlapRatio));
+  return false;
+}
+
 // Every pair kind must give a finite, positive contact time for every pair it can form (the pairs of
-// the lightest member spheres included): k_n and k_n / m_eff finite for the lightest pair, hence for
-// every pair (m_eff is smallest there; t_c = pi / sqrt(k/m_eff (1 - zeta^2)), zeta < 1). Otherwise the linear law
-// overflows (k_n = 1e308: k/m = inf, t_c = inf), and the time step would silently be judged on the
-// other pair kind alone. Also every class mass must be finite and positive.
+// the lightest member spheres included). Otherwise the law overflows (linear k_n = 1e308: k/m = inf,
+// t_c = 0), and the time step would silently be judged on the other pair kind alone. Then each
+// law's per-pair checks (check_pair). Also every class mass must be finite and positive.
 bool check_material_table(Checker& c, const Scene& s, const MaterialTable& t) {
   bool ok = true;
   for (size_t k = 0; k < t.class_mass_kg.size(); ++k) {
@@ -388,22 +434,35 @@ bool check_material_table(Checker& c, const Scene& s, const MaterialTable& t) {
     }
   }
   if (!ok || t.n_classes == 0) return false;
-  const double m_member = *std::min_element(t.member_mass_kg.begin(), t.member_mass_kg.end());
   struct Kind {
     const char* prefix;
     const ContactParams& params;
-    double k_n;
-    double m_eff_min;  // lightest pair of this kind: two lightest members, or one against a wall
+    double contact_time_s;  // smallest over the kind's pairs (lightest members included)
+    const std::vector<PairParams>& pairs;
+    bool wall;
   };
-  const Kind kinds[] = {{"/material/particle_particle", s.material.particle_particle, t.pp(0, 0).k_n, 0.5 * m_member},
-                        {"/material/particle_wall", s.material.particle_wall, t.pw(0).k_n, m_member}};
+  const Kind kinds[] = {
+      {"/material/particle_particle", s.material.particle_particle, t.min_contact_time_pp_s, t.particle_particle, false},
+      {"/material/particle_wall", s.material.particle_wall, t.min_contact_time_pw_s, t.particle_wall, true}};
   for (const Kind& kind : kinds) {
-    const std::string field = std::string(kind.prefix) +
-                              (kind.params.normal_stiffness_n_per_m ? "/normal_stiffness_n_per_m" : "/collision_time_s");
-    if (!(std::isfinite(kind.k_n) && kind.k_n > 0.0 && std::isfinite(kind.k_n / kind.m_eff_min))) {
-      c.add(field, "gives k_n = " + num(kind.k_n) + " N/m and k_n/m_eff = " + num(kind.k_n / kind.m_eff_min) +
-                       " 1/s^2 for the lightest pair: no finite contact time can be resolved");
+    const std::string field =
+        kind.prefix + std::visit([](const auto& law) { return stiffness_field(law); }, kind.params.law);
+    if (!(std::isfinite(kind.contact_time_s) && kind.contact_time_s > 0.0)) {
+      c.add(field, "gives a contact time of " + num(kind.contact_time_s) +
+                       " s for the lightest pair: no finite contact time can be resolved");
       ok = false;
+      continue;
+    }
+    for (size_t k = 0; k < kind.pairs.size(); ++k) {
+      const bool wall = kind.wall;
+      const int ci = wall ? static_cast<int>(k) : static_cast<int>(k) / t.n_classes;
+      const int cj = wall ? ci : static_cast<int>(k) % t.n_classes;
+      const PairText pair{kind.prefix, ci, wall ? -1 : cj, t.contact_radius_m[ci],
+                          wall ? 0.0 : t.contact_radius_m[cj], kind.pairs[k].m_eff};
+      if (!std::visit([&](const auto& law) { return check_pair(c, pair, law); }, kind.pairs[k].law)) {
+        ok = false;
+        break;
+      }
     }
   }
   return ok;

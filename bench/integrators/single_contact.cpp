@@ -26,7 +26,7 @@ solver::Scene rig_scene(solver::IntegratorKind scheme, double restitution, doubl
   solver::ContactParams p;
   p.restitution = restitution;
   p.friction = 0.5;
-  p.normal_stiffness_n_per_m = 1.0e4;
+  p.law = solver::LinearSpringParams{1.0e4, std::nullopt, 2.0 / 7.0};
   s.material.particle_particle = p;
   s.material.particle_wall = p;
   s.deck.length_m = 1.0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <sstream>
@@ -225,6 +226,26 @@ std::string pair_matrix(const std::string& id, const std::string& key, const std
   return os.str();
 }
 
+// Per-law limits of the export (both pair kinds use the law of `pp`).
+void law_problems(const solver::LinearSpringParams&, const solver::NormalLawParams&, std::vector<Problem>&) {}
+
+// LIGGGHTS combines per-type E, nu: the wall type reproduces our particle-wall E*, G* exactly when
+// both kinds share nu and E_pw < 2 E_pp (wall_youngs_modulus).
+void law_problems(const solver::HertzMindlinParams& pp, const solver::NormalLawParams& pw_law,
+                  std::vector<Problem>& problems) {
+  const auto& pw = std::get<solver::HertzMindlinParams>(pw_law);
+  if (pw.poisson_ratio != pp.poisson_ratio)
+    problems.push_back({"/material/particle_wall/poisson_ratio",
+                        "export-liggghts needs the same poisson_ratio for both pair kinds (LIGGGHTS mixes per-type "
+                        "E and nu)",
+                        {}});
+  else if (!(pw.youngs_modulus_pa < 2.0 * pp.youngs_modulus_pa))
+    problems.push_back({"/material/particle_wall/youngs_modulus_pa",
+                        "export-liggghts needs youngs_modulus_pa < 2 x the particle_particle value (no wall "
+                        "material gives that particle-wall E*)",
+                        {}});
+}
+
 std::vector<Problem> unsupported(const solver::Scene& scene, const LiggghtsExportOptions& options) {
   std::vector<Problem> problems;
   const auto& classes = scene.particles.classes;
@@ -246,7 +267,99 @@ std::vector<Problem> unsupported(const solver::Scene& scene, const LiggghtsExpor
     check_segments(options.wire_segments, "/deck/surface/type", problems);
   if (options.neighbor_skin_m && !(*options.neighbor_skin_m > 0.0))
     problems.push_back({"/run/neighbor_skin_m", "neighbour skin must be > 0", {}});
+  const auto& pp = scene.material.particle_particle.law;
+  const auto& pw = scene.material.particle_wall.law;
+  if (pp.index() != pw.index()) {
+    problems.push_back({"/material/particle_wall/normal_law",
+                        "export-liggghts needs one normal law for both pair kinds (pair_style gran and fix "
+                        "wall/gran would need two property sets)",
+                        {}});
+  } else {
+    std::visit([&](const auto& law) { law_problems(law, pw, problems); }, pp);
+  }
   return problems;
+}
+
+// LIGGGHTS gives the walls their own type whose E, nu mix with the particles' as
+//   1/E*_pw = (1 - nu^2)/E_p + (1 - nu^2)/E_w;
+// our particle-wall kind means E*_pw = E_pw / (2 (1 - nu^2)), so E_w = 1 / (2/E_pw - 1/E_p) (then G*
+// matches too, with the same nu). E_pw = E_p gives E_w = E_p.
+double wall_youngs_modulus(double e_pp, double e_pw) { return 1.0 / (2.0 / e_pw - 1.0 / e_pp); }
+
+// "fix id all property/global key peratomtype v1 ... vn".
+std::string type_vector(const std::string& id, const std::string& key, const std::vector<double>& v) {
+  std::ostringstream os;
+  os << "fix " << id << " all property/global " << key << " peratomtype";
+  for (double x : v) os << ' ' << num(x);
+  os << '\n';
+  return os.str();
+}
+
+// The contact model of the deck: pair_style / wall model, its settings and the property/global fixes.
+struct ModelDeck {
+  std::string model;       // "model ... tangential history [rolling_friction cdt]"
+  std::string settings;    // after the models
+  std::string properties;  // property/global fixes (with a comment)
+};
+
+// Per type-pair values from the material table: types 1..nc classes, nt = nc + 1 the walls.
+std::vector<double> pair_values(const solver::MaterialTable& mat, int nt, const std::function<double(const solver::PairParams&)>& f) {
+  const int nc = mat.n_classes;
+  std::vector<double> v(static_cast<size_t>(nt * nt));
+  for (int i = 0; i < nt; ++i)
+    for (int j = 0; j < nt; ++j) {
+      const solver::PairParams& p = (i < nc && j < nc) ? mat.pp(i, j) : mat.pw(i < nc ? i : (j < nc ? j : 0));
+      v[i * nt + j] = f(p);
+    }
+  return v;
+}
+
+std::string limit_force(const solver::Scene& scene) {
+  return std::string("limitForce ") + (scene.material.clip_attractive_normal_force ? "on" : "off");
+}
+
+// Linear law: hooke/stiffness with our own per-pair k_n, k_t, gamma_n (absolute damping), no
+// tangential damping.
+ModelDeck model_deck(const solver::Scene& scene, const solver::MaterialTable& mat, int nt, const solver::LinearSpringParams&) {
+  auto lin = [](const solver::PairParams& p) { return std::get<solver::LinearCoefficients>(p.law); };
+  const std::vector<double> kn = pair_values(mat, nt, [&](const auto& p) { return lin(p).k_n; });
+  const std::vector<double> kt = pair_values(mat, nt, [&](const auto& p) { return lin(p).k_t; });
+  const std::vector<double> gn = pair_values(mat, nt, [&](const auto& p) { return lin(p).gamma_n; });
+  const std::vector<double> gt(static_cast<size_t>(nt * nt), 0.0);
+  const std::vector<double> mu = pair_values(mat, nt, [](const auto& p) { return p.mu; });
+  ModelDeck d;
+  d.model = "model hooke/stiffness tangential history";
+  d.settings = "absolute_damping on tangential_damping off " + limit_force(scene);
+  d.properties = std::string("# Per type-pair parameters (sievebench derive_material): k_n [N/m], k_t [N/m], gamma_n [N s/m]\n") +
+                 "# = 2 zeta sqrt(k_n m_eff) with zeta = -ln e / sqrt(pi^2 + ln^2 e), m_eff of the pair (wall: m_i).\n" +
+                 pair_matrix("m_kn", "kn", kn, nt) + pair_matrix("m_kt", "kt", kt, nt) +
+                 pair_matrix("m_gn", "gamman_abs", gn, nt) + pair_matrix("m_gt", "gammat_abs", gt, nt) +
+                 pair_matrix("m_mu", "coefficientFriction", mu, nt);
+  return d;
+}
+
+// Hertz-Mindlin: LIGGGHTS `model hertz tangential history` (Tsuji damping from the restitution,
+// tangential damping on) with per-type E, nu and per-pair e, mu.
+ModelDeck model_deck(const solver::Scene& scene, const solver::MaterialTable& mat, int nt,
+                     const solver::HertzMindlinParams& pp) {
+  const auto& pw = std::get<solver::HertzMindlinParams>(scene.material.particle_wall.law);
+  std::vector<double> youngs(static_cast<size_t>(nt), pp.youngs_modulus_pa);
+  youngs.back() = wall_youngs_modulus(pp.youngs_modulus_pa, pw.youngs_modulus_pa);
+  const std::vector<double> poisson(static_cast<size_t>(nt), pp.poisson_ratio);
+  const int nc = mat.n_classes;
+  std::vector<double> e(static_cast<size_t>(nt * nt));
+  for (int i = 0; i < nt; ++i)
+    for (int j = 0; j < nt; ++j)
+      e[i * nt + j] = (i < nc && j < nc) ? scene.material.particle_particle.restitution : scene.material.particle_wall.restitution;
+  const std::vector<double> mu = pair_values(mat, nt, [](const auto& p) { return p.mu; });
+  ModelDeck d;
+  d.model = "model hertz tangential history";
+  d.settings = "tangential_damping on " + limit_force(scene);
+  d.properties = std::string("# Hertz-Mindlin: per-type E [Pa], nu (walls: E_w = 1/(2/E_pw - 1/E_pp), so that E* of the\n") +
+                 "# particle-wall kind is E_pw/(2(1 - nu^2)) as in sievebench); per type-pair e and mu.\n" +
+                 type_vector("m_E", "youngsModulus", youngs) + type_vector("m_nu", "poissonsRatio", poisson) +
+                 pair_matrix("m_e", "coefficientRestitution", e, nt) + pair_matrix("m_mu", "coefficientFriction", mu, nt);
+  return d;
 }
 
 std::string data_file(const solver::Scene& scene, const std::vector<solver::PlacedParticle>& particles, int n_types,
@@ -348,22 +461,13 @@ LiggghtsExport export_liggghts(const solver::Scene& scene, const LiggghtsExportO
   const std::array<double, 6> box = {-hl, hl, -hw, hw, -depth - floor_depth,
                                      2.0 * scene.deck.side_wall_height_m + travel};
 
-  std::vector<double> kn(nt * nt), kt(nt * nt), gn(nt * nt), gt(nt * nt, 0.0), mu(nt * nt), mur(nt * nt);
-  for (int i = 0; i < nt; ++i)
-    for (int j = 0; j < nt; ++j) {
-      const solver::PairParams& p = (i < nc && j < nc) ? mat.pp(i, j) : mat.pw(i < nc ? i : (j < nc ? j : 0));
-      kn[i * nt + j] = p.k_n;
-      kt[i * nt + j] = p.k_t;
-      gn[i * nt + j] = p.gamma_n;
-      mu[i * nt + j] = p.mu;
-      mur[i * nt + j] = p.mu_r;
-    }
+  const std::vector<double> mur = pair_values(mat, nt, [](const auto& p) { return p.mu_r; });
   const bool rolling = std::any_of(mur.begin(), mur.end(), [](double v) { return v > 0.0; });
+  ModelDeck deck = std::visit([&](const auto& law) { return model_deck(scene, mat, nt, law); },
+                              scene.material.particle_particle.law);
   // pair_style takes the settings after the models; fix wall/gran after the mesh/primitive spec.
-  const std::string model = std::string("model hooke/stiffness tangential history") +
-                            (rolling ? " rolling_friction cdt" : "");
-  const std::string settings = std::string("absolute_damping on tangential_damping off limitForce ") +
-                               (scene.material.clip_attractive_normal_force ? "on" : "off");
+  const std::string model = deck.model + (rolling ? " rolling_friction cdt" : "");
+  const std::string& settings = deck.settings;
 
   LiggghtsExport out;
   std::ostringstream in;
@@ -376,11 +480,7 @@ LiggghtsExport export_liggghts(const solver::Scene& scene, const LiggghtsExportO
      << "read_data particles.data\n\n"
      << "neighbor " << num(skin) << " bin\nneigh_modify delay 0\n"
      << "timestep " << num(dt) << "\n\n"
-     << "# Per type-pair parameters (sievebench derive_material): k_n [N/m], k_t [N/m], gamma_n [N s/m]\n"
-     << "# = 2 zeta sqrt(k_n m_eff) with zeta = -ln e / sqrt(pi^2 + ln^2 e), m_eff of the pair (wall: m_i).\n"
-     << pair_matrix("m_kn", "kn", kn, nt) << pair_matrix("m_kt", "kt", kt, nt)
-     << pair_matrix("m_gn", "gamman_abs", gn, nt) << pair_matrix("m_gt", "gammat_abs", gt, nt)
-     << pair_matrix("m_mu", "coefficientFriction", mu, nt);
+     << deck.properties;
   if (rolling) in << pair_matrix("m_mur", "coefficientRollingFriction", mur, nt);
   in << "\npair_style gran " << model << ' ' << settings << "\npair_coeff * *\n\n"
      << "fix deck all mesh/surface file deck.stl type " << wall_type << "\n"

@@ -112,11 +112,14 @@ std::string keyword_list(const std::vector<Alternative<V>>& table) {
   return out;
 }
 
-// Reads {"type": keyword, ...}; nullopt (with a problem) for a missing or unknown type.
+// Reads {"type": keyword, ...} (or another selector `key`; with a `fallback` keyword the selector
+// may be absent); nullopt (with a problem) for a missing or unknown keyword.
 template <class V>
-std::optional<V> parse_variant(Obj& o, Ctx& c, const std::vector<Alternative<V>>& table) {
+std::optional<V> parse_variant(Obj& o, Ctx& c, const std::vector<Alternative<V>>& table, std::string_view key = "type",
+                               std::optional<std::string_view> fallback = std::nullopt) {
   if (!o.valid()) return std::nullopt;
-  const std::optional<std::string> type = o.string("type", true);
+  std::optional<std::string> type = o.string(key, !fallback);
+  if (!type && fallback && !o.has(key)) type = std::string(*fallback);
   if (!type) return std::nullopt;
   for (const auto& row : table) {
     if (row.keyword == *type) {
@@ -125,7 +128,8 @@ std::optional<V> parse_variant(Obj& o, Ctx& c, const std::vector<Alternative<V>>
       return value;
     }
   }
-  c.reader.add(o.at("type"), "unknown type \"" + *type + "\"; expected one of: " + keyword_list(table));
+  c.reader.add(o.at(key), "unknown " + std::string(key == "type" ? "type" : key) + " \"" + *type +
+                              "\"; expected one of: " + keyword_list(table));
   return std::nullopt;
 }
 
@@ -469,11 +473,9 @@ sv::Particles parse_particles(Obj& o, Ctx& c) {
 }
 
 
-sv::ContactParams parse_contact(Obj& o, Ctx& c) {
-  sv::ContactParams p;
-  p.restitution = o.number_or("restitution", p.restitution, kUnitOpenClosed);
-  p.friction = o.number_or("friction", p.friction, kNonNegative);
-  p.rolling_friction = o.number_or("rolling_friction", p.rolling_friction, kNonNegative);
+// Normal laws (solver/scene.h NormalLawParams), selected by "normal_law" (default "linear").
+sv::LinearSpringParams parse_linear_law(Obj& o, Ctx& c) {
+  sv::LinearSpringParams p;
   p.tangential_stiffness_ratio = o.number_or("tangential_stiffness_ratio", p.tangential_stiffness_ratio, kPositive);
   const bool has_k = o.has("normal_stiffness_n_per_m");
   const bool has_t = o.has("collision_time_s");
@@ -484,7 +486,32 @@ sv::ContactParams parse_contact(Obj& o, Ctx& c) {
     p.normal_stiffness_n_per_m = o.number("normal_stiffness_n_per_m", kPositive);
     p.collision_time_s = o.number("collision_time_s", kPositive);
   }
-  o.finish();
+  return p;
+}
+
+// Poisson ratio of an isotropic elastic solid: (-1, 0.5].
+constexpr Range kPoisson{-1.0, 0.5, true, false};
+
+sv::HertzMindlinParams parse_hertz_law(Obj& o, Ctx&) {
+  sv::HertzMindlinParams p;
+  p.youngs_modulus_pa = o.number("youngs_modulus_pa", kPositive, true).value_or(0.0);
+  p.poisson_ratio = o.number("poisson_ratio", kPoisson, true).value_or(p.poisson_ratio);
+  return p;
+}
+
+const std::vector<Alternative<sv::NormalLawParams>>& normal_law_table() {
+  static const std::vector<Alternative<sv::NormalLawParams>> table{
+      alternative<sv::NormalLawParams>(sv::LinearSpringParams::keyword, parse_linear_law),
+      alternative<sv::NormalLawParams>(sv::HertzMindlinParams::keyword, parse_hertz_law)};
+  return table;
+}
+
+sv::ContactParams parse_contact(Obj& o, Ctx& c) {
+  sv::ContactParams p;
+  p.restitution = o.number_or("restitution", p.restitution, kUnitOpenClosed);
+  p.friction = o.number_or("friction", p.friction, kNonNegative);
+  p.rolling_friction = o.number_or("rolling_friction", p.rolling_friction, kNonNegative);
+  if (auto law = parse_variant(o, c, normal_law_table(), "normal_law", sv::LinearSpringParams::keyword)) p.law = *law;
   return p;
 }
 
@@ -754,13 +781,20 @@ sv::Scene parse_structure(const json& document, Ctx& c) {
 }
 
 
+// "normal_law" is written only for laws other than the default (linear scenes keep their text).
 json contact_to_json(const sv::ContactParams& p) {
-  json j{{"restitution", p.restitution},
-         {"friction", p.friction},
-         {"rolling_friction", p.rolling_friction},
-         {"tangential_stiffness_ratio", p.tangential_stiffness_ratio}};
-  if (p.normal_stiffness_n_per_m) j["normal_stiffness_n_per_m"] = *p.normal_stiffness_n_per_m;
-  if (p.collision_time_s) j["collision_time_s"] = *p.collision_time_s;
+  json j{{"restitution", p.restitution}, {"friction", p.friction}, {"rolling_friction", p.rolling_friction}};
+  std::visit(Overloaded{[&](const sv::LinearSpringParams& l) {
+                          j["tangential_stiffness_ratio"] = l.tangential_stiffness_ratio;
+                          if (l.normal_stiffness_n_per_m) j["normal_stiffness_n_per_m"] = *l.normal_stiffness_n_per_m;
+                          if (l.collision_time_s) j["collision_time_s"] = *l.collision_time_s;
+                        },
+                        [&](const sv::HertzMindlinParams& h) {
+                          j["normal_law"] = keyword_of(normal_law_table(), p.law);
+                          j["youngs_modulus_pa"] = h.youngs_modulus_pa;
+                          j["poisson_ratio"] = h.poisson_ratio;
+                        }},
+             p.law);
   return j;
 }
 

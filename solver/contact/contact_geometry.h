@@ -28,6 +28,27 @@ struct ContactGeometry {
   Vec3 tangential_velocity() const { return v_rel - normal_speed() * normal; }
 };
 
+// Scalar normal force on particle i along the contact normal n (> 0 repulsive): what every normal
+// law returns.
+struct NormalForce {
+  double total = 0.0;    // includes damping [N]
+  double elastic = 0.0;  // spring part only (used by rolling resistance) [N]
+};
+
+// What a law's parameter derivation and contact time know of one pair (two sphere classes, or a
+// sphere class against a wall): reduced mass and radius, the smaller radius and the density.
+struct PairScale {
+  double m_eff_kg = 0.0;        // m* = m_i m_j/(m_i + m_j); m_i against a wall
+  double r_eff_m = 0.0;         // R* = r_i r_j/(r_i + r_j); r_i against a wall
+  double r_min_m = 0.0;         // min(r_i, r_j) (wall: r_i)
+  double density_kg_m3 = 0.0;   // particle density
+};
+
+// Law traits of one normal-law parameter struct P (solver/scene.h NormalLawParams): its per-pair
+// Coefficients and its Normal and Tangential force laws. Each law header specialises it.
+template <class P>
+struct LawOf;
+
 // Completes the geometry of particle i (centre x_i, radius r_i, velocity v_i, spin w_i) touching a
 // particle j. Contact radii r - delta/2; relative velocity at the contact point
 //   v_rel = v_i - v_j + n x (lever_i w_i + lever_j w_j).

@@ -6,6 +6,7 @@
 // loop is instantiated per (normal, tangential, rolling) combination.
 #pragma once
 
+#include <algorithm>
 #include <stdexcept>
 #include <type_traits>
 #include <variant>
@@ -25,14 +26,19 @@ struct ContactLaw {
   RollingLaw rolling;
 };
 
-// Law of one pair kind from its derived parameters. Friction laws: CoulombSpring when any pair kind
-// of the scene has mu > 0 (`use_friction`), else NoFriction; rolling: ConstantTorque when any kind
-// has mu_r > 0 (`use_rolling`), else NoRolling.
+// Law of one pair kind from its derived parameters (the pair's law builds its normal and tangential
+// force laws). Friction laws: the law's spring when any pair kind of the scene has mu > 0
+// (`use_friction`), else NoFriction; rolling: ConstantTorque when any kind has mu_r > 0
+// (`use_rolling`), else NoRolling.
 inline ContactLaw make_contact_law(const PairParams& p, bool clip_attractive, bool use_friction, bool use_rolling) {
-  ContactLaw law{LinearSpringDashpot{p.k_n, p.gamma_n, clip_attractive}, NoFriction{}, NoRolling{}};
-  if (use_friction) law.tangential = CoulombSpring{p.k_t, p.mu};
-  if (use_rolling) law.rolling = ConstantTorque{p.mu_r};
-  return law;
+  return std::visit(
+      [&](const auto& k) {
+        ContactLaw law{normal_law(k, clip_attractive), NoFriction{}, NoRolling{}};
+        if (use_friction) law.tangential = tangential_law(k, p.mu);
+        if (use_rolling) law.rolling = ConstantTorque{p.mu_r};
+        return law;
+      },
+      p.law);
 }
 
 // Force and torques of one contact (on i; the partner gets -force and the rolling torque negated).
@@ -47,8 +53,8 @@ struct ContactForce {
 template <class N, class T, class R>
 [[gnu::always_inline]] inline ContactForce contact_force(const N& normal, const T& tangential, const R& rolling, const ContactGeometry& g,
                            double dt, Vec3& history) {
-  const NormalForce fn = normal_force(normal, g.overlap, g.normal_speed());
-  const Vec3 ft = tangential_force(tangential, g.normal, g.tangential_velocity(), dt, std::abs(fn.total), history);
+  const NormalForce fn = normal_force(normal, g);
+  const Vec3 ft = tangential_force(tangential, g, dt, std::abs(fn.total), history);
   const Vec3 mr = rolling_torque(rolling, g.normal, g.omega_rel, g.r_eff, fn.elastic);
   ContactForce out;
   out.normal_total = fn.total;
@@ -66,32 +72,48 @@ inline ContactForce contact_force(const ContactLaw& law, const ContactGeometry& 
 }
 
 // Law table of one axis: per pair kind the parameters of ONE alternative, e.g.
-// LawTable<NormalLaw> = variant<vector<LinearSpringDashpot>>. The engine keeps one table per axis and
-// visits the three tables once per step: the contact loop then sees concrete law types.
-template <class V>
+// LawTable<RollingLaw> = variant<vector<NoRolling>, vector<ConstantTorque>>. The engine keeps one
+// table per axis and visits the three tables once per step: the contact loop then sees concrete law
+// types. MixedLawTable adds the alternative vector<V> for scenes whose pair kinds use different laws
+// (e.g. Hertz between particles, linear against walls): those dispatch per contact.
+template <class V, bool Mixed>
 struct LawTableOf;
 template <class... Ts>
-struct LawTableOf<std::variant<Ts...>> {
+struct LawTableOf<std::variant<Ts...>, false> {
   using type = std::variant<std::vector<Ts>...>;
 };
+template <class... Ts>
+struct LawTableOf<std::variant<Ts...>, true> {
+  using type = std::variant<std::vector<Ts>..., std::vector<std::variant<Ts...>>>;
+};
 template <class V>
-using LawTable = typename LawTableOf<V>::type;
+using LawTable = typename LawTableOf<V, false>::type;
+template <class V>
+using MixedLawTable = typename LawTableOf<V, true>::type;
 
-// Table from per-kind laws of one axis (`pick` selects the axis). Every kind must use the same
-// alternative (make_contact_law guarantees it); throws std::logic_error otherwise.
-template <class V, class Pick>
-LawTable<V> make_law_table(const std::vector<ContactLaw>& laws, Pick pick) {
+// Table from per-kind laws of one axis (`pick` selects the axis). Table = LawTable<V>: every kind
+// must use the same alternative (throws std::logic_error otherwise); MixedLawTable<V>: mixed kinds
+// give the vector<V> alternative.
+template <class V, class Table = LawTable<V>, class Pick>
+Table make_law_table(const std::vector<ContactLaw>& laws, Pick pick) {
   if (laws.empty()) throw std::logic_error("make_law_table: no pair kinds");
+  const bool uniform = std::all_of(laws.begin(), laws.end(),
+                                   [&](const ContactLaw& l) { return pick(l).index() == pick(laws.front()).index(); });
+  if (!uniform) {
+    if constexpr (std::is_same_v<Table, MixedLawTable<V>>) {
+      std::vector<V> table;
+      for (const auto& law : laws) table.push_back(pick(law));
+      return table;
+    } else {
+      throw std::logic_error("make_law_table: pair kinds mix law alternatives");
+    }
+  }
   return std::visit(
-      [&](const auto& first) -> LawTable<V> {
+      [&](const auto& first) -> Table {
         using Alt = std::decay_t<decltype(first)>;
         std::vector<Alt> table;
         table.reserve(laws.size());
-        for (const auto& law : laws) {
-          const auto* alt = std::get_if<Alt>(&pick(law));
-          if (!alt) throw std::logic_error("make_law_table: pair kinds mix law alternatives");
-          table.push_back(*alt);
-        }
+        for (const auto& law : laws) table.push_back(std::get<Alt>(pick(law)));
         return table;
       },
       pick(laws.front()));

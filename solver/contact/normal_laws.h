@@ -1,36 +1,46 @@
-// Normal contact laws: pure functions of (parameters, overlap, normal speed) -> force along n.
+// Normal contact laws: the registry of every law (one alternative of NormalLawParams, solver/scene.h,
+// and one header each) and the variants the engine dispatches on.
+//
+// A law header defines, for its parameter struct P (docs/hertz-mindlin.md §1):
+//   LawOf<P>::Coefficients                       per-pair coefficients (coeffs_to_local)
+//   Coefficients derive_coefficients(const P&, const ContactParams&, const PairScale& lightest, const PairScale& pair)
+//   double contact_time(const Coefficients&, const PairScale&)   time the step must resolve [s]
+//   LawOf<P>::Normal normal_law(const Coefficients&, bool clip_attractive)
+//   LawOf<P>::Tangential tangential_law(const Coefficients&, double mu)
+//   NormalForce normal_force(const Normal&, const ContactGeometry&)
+//   Vec3 tangential_force(const Tangential&, const ContactGeometry&, double dt, double fn_abs, Vec3& xi)
 #pragma once
 
+#include <type_traits>
 #include <variant>
+
+#include "solver/contact/hertz_law.h"
+#include "solver/contact/linear_law.h"
+#include "solver/scene.h"
 
 namespace sievebench::solver {
 
-// Scalar normal force on particle i along the contact normal n (> 0 repulsive).
-struct NormalForce {
-  double total = 0.0;    // includes damping [N]
-  double elastic = 0.0;  // spring part only (used by rolling resistance) [N]
+struct NoFriction;
+
+template <class V>
+struct LawsOf;
+template <class... P>
+struct LawsOf<std::variant<P...>> {
+  using Coefficients = std::variant<typename LawOf<P>::Coefficients...>;
+  using Normal = std::variant<typename LawOf<P>::Normal...>;
+  using Tangential = std::variant<typename LawOf<P>::Tangential..., NoFriction>;
+  // True when normal law N and tangential law T belong to one law (or T is frictionless).
+  template <class N, class T>
+  static constexpr bool same_law = ((std::is_same_v<N, typename LawOf<P>::Normal> &&
+                                     std::is_same_v<T, typename LawOf<P>::Tangential>) || ...);
 };
 
-// Linear spring-dashpot (Cundall & Strack 1979; screening-models.md §4.1):
-//   F_n = k_n delta - gamma_n v_n,  v_n = v_rel . n (< 0 while approaching).
-// With e = exp(-pi zeta/sqrt(1 - zeta^2)) for a contact that ends at delta = 0. Unclipped (default,
-// as the G1 reference) a small attractive force appears at the end of a contact; with
-// `clip_attractive` F_n = max(0, F_n), the contact then ends early and the realised restitution
-// exceeds e at low e (Schwager & Poeschel, Granular Matter 9 (2007) 465).
-// Valid for delta small against the radii (the solver flags delta > 0.25 r as unstable).
-struct LinearSpringDashpot {
-  double k_n = 0.0;       // [N/m]
-  double gamma_n = 0.0;   // [N s/m]
-  bool clip_attractive = false;
-};
+using PairCoefficients = LawsOf<NormalLawParams>::Coefficients;
+using NormalLaw = LawsOf<NormalLawParams>::Normal;
 
-inline NormalForce normal_force(const LinearSpringDashpot& law, double overlap, double v_n) {
-  const double elastic = law.k_n * overlap;
-  double total = elastic - law.gamma_n * v_n;
-  if (law.clip_attractive && total < 0.0) total = 0.0;
-  return {total, elastic};
+// Run-time dispatch: pair kinds of a scene that use different laws (engine law tables, contact_law.h).
+inline NormalForce normal_force(const NormalLaw& law, const ContactGeometry& g) {
+  return std::visit([&](const auto& l) { return normal_force(l, g); }, law);
 }
-
-using NormalLaw = std::variant<LinearSpringDashpot>;
 
 }  // namespace sievebench::solver

@@ -63,7 +63,7 @@ TEST(SolverMaterial, MinContactTimeOverPairKinds) {
   EXPECT_NEAR(t.min_contact_time_s / 1.3524e-4, 1.0, 1e-4);
   EXPECT_DOUBLE_EQ(t.pp(0, 1).m_eff, t.pp(1, 0).m_eff);
   EXPECT_GT(t.pp(1, 1).contact_time, t.pp(0, 0).contact_time);
-  EXPECT_NEAR(t.pp(0, 0).k_t, 1.0e4 * 2.0 / 7.0, 1e-9);
+  EXPECT_NEAR(std::get<LinearCoefficients>(t.pp(0, 0).law).k_t, 1.0e4 * 2.0 / 7.0, 1e-9);
 }
 
 // Collision time given: the lightest pair of each kind gets exactly that contact time.
@@ -74,10 +74,10 @@ TEST(SolverMaterial, CollisionTimeTargetsLightestPair) {
   big.diameter_m = 6.0e-3;
   big.count = 1;
   s.particles.classes.push_back(big);
-  s.material.particle_particle.normal_stiffness_n_per_m.reset();
-  s.material.particle_particle.collision_time_s = 2.0e-4;
-  s.material.particle_wall.normal_stiffness_n_per_m.reset();
-  s.material.particle_wall.collision_time_s = 3.0e-4;
+  std::get<solver::LinearSpringParams>(s.material.particle_particle.law).normal_stiffness_n_per_m.reset();
+  std::get<solver::LinearSpringParams>(s.material.particle_particle.law).collision_time_s = 2.0e-4;
+  std::get<solver::LinearSpringParams>(s.material.particle_wall.law).normal_stiffness_n_per_m.reset();
+  std::get<solver::LinearSpringParams>(s.material.particle_wall.law).collision_time_s = 3.0e-4;
   const MaterialTable t = derive_material(s);
   EXPECT_NEAR(t.pp(0, 0).contact_time, 2.0e-4, 1e-15);
   EXPECT_NEAR(t.pw(0).contact_time, 3.0e-4, 1e-15);

@@ -22,7 +22,7 @@ inline Scene base_scene() {
   ContactParams p;
   p.restitution = 0.5;
   p.friction = 0.5;
-  p.normal_stiffness_n_per_m = 1.0e4;
+  p.law = LinearSpringParams{1.0e4, std::nullopt, 2.0 / 7.0};
   s.material.particle_particle = p;
   s.material.particle_wall = p;
   s.deck.length_m = 0.06;

@@ -85,11 +85,11 @@ TEST(SolverValidate, CountOrMassFraction) {
 
 TEST(SolverValidate, StiffnessOrCollisionTime) {
   Scene s = testing::base_scene();
-  s.material.particle_wall.collision_time_s = 1e-4;
+  std::get<solver::LinearSpringParams>(s.material.particle_wall.law).collision_time_s = 1e-4;
   EXPECT_TRUE(has(validate(s), "/material/particle_wall/normal_stiffness_n_per_m", "exactly one"));
-  s.material.particle_wall.normal_stiffness_n_per_m.reset();
+  std::get<solver::LinearSpringParams>(s.material.particle_wall.law).normal_stiffness_n_per_m.reset();
   EXPECT_TRUE(validate(s).empty());
-  s.material.particle_wall.collision_time_s = -1.0;
+  std::get<solver::LinearSpringParams>(s.material.particle_wall.law).collision_time_s = -1.0;
   EXPECT_TRUE(has(validate(s), "/material/particle_wall/collision_time_s"));
 }
 
@@ -186,18 +186,18 @@ TEST(SolverValidate, AperturesMustFitTheDeck) {
 // the wall contact alone.
 TEST(SolverValidate, EveryPairKindNeedsAFiniteContactTime) {
   Scene s = testing::base_scene();
-  s.material.particle_particle.normal_stiffness_n_per_m = 1e308;
+  std::get<solver::LinearSpringParams>(s.material.particle_particle.law).normal_stiffness_n_per_m = 1e308;
   auto ps = validate(s);
   EXPECT_TRUE(has(ps, "/material/particle_particle/normal_stiffness_n_per_m", "no finite contact time")) << dump(ps);
   s = testing::base_scene();
-  s.material.particle_wall.normal_stiffness_n_per_m.reset();
-  s.material.particle_wall.collision_time_s = 1e-300;  // k_n = m pi^2 / t_c^2 overflows
+  std::get<solver::LinearSpringParams>(s.material.particle_wall.law).normal_stiffness_n_per_m.reset();
+  std::get<solver::LinearSpringParams>(s.material.particle_wall.law).collision_time_s = 1e-300;  // k_n = m pi^2 / t_c^2 overflows
   ps = validate(s);
   EXPECT_TRUE(has(ps, "/material/particle_wall/collision_time_s", "no finite contact time")) << dump(ps);
   // A stiff but finite particle-particle law sets the time step through its own contact time: with
   // a fixed dt between the two contact times it is refused.
   s = testing::base_scene();
-  s.material.particle_particle.normal_stiffness_n_per_m = 1e8;  // t_c ~ 1.4e-6 s, wall t_c ~ 1.9e-4 s
+  std::get<solver::LinearSpringParams>(s.material.particle_particle.law).normal_stiffness_n_per_m = 1e8;  // t_c ~ 1.4e-6 s, wall t_c ~ 1.9e-4 s
   s.run.time_step = FixedTimeStep{1e-5};
   EXPECT_TRUE(has(validate(s), "/run/time_step", "exceeds the smallest contact time")) << dump(validate(s));
 }

@@ -193,7 +193,7 @@ UserClumpShape fibonacci_sphere(int n, double r) {
 double restitution(const ShapeSpec& shape, const Eigen::Quaterniond& q) {
   Scene s = testing::blank_deck_scene(0.5, 0.5, 0.0);
   testing::use_shape(s, shape, 6.0e-3);
-  s.material.particle_wall.normal_stiffness_n_per_m = 1.0e6;
+  std::get<solver::LinearSpringParams>(s.material.particle_wall.law).normal_stiffness_n_per_m = 1.0e6;
   s.run.time_step = ContactTimeFraction{0.05};
   s.run.output_interval_s = 1.0;
   // Lowest point 0.05 mm above the plane.

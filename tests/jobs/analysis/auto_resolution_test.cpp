@@ -63,8 +63,8 @@ TEST(AutoResolution, ApplySettingChangesOnlyTheNamedValues) {
   const solver::Scene t = apply_setting(s, {{"/run/time_step/fraction_of_contact_time", "0.1"},
                                             {"/material/particle_particle/normal_stiffness_n_per_m", "2500"}});
   EXPECT_EQ(fraction_of(t), 0.1);
-  EXPECT_EQ(*t.material.particle_particle.normal_stiffness_n_per_m, 2500.0);
-  EXPECT_EQ(*t.material.particle_wall.normal_stiffness_n_per_m, *s.material.particle_wall.normal_stiffness_n_per_m);
+  EXPECT_EQ(*std::get<solver::LinearSpringParams>(t.material.particle_particle.law).normal_stiffness_n_per_m, 2500.0);
+  EXPECT_EQ(*std::get<solver::LinearSpringParams>(t.material.particle_wall.law).normal_stiffness_n_per_m, *std::get<solver::LinearSpringParams>(s.material.particle_wall.law).normal_stiffness_n_per_m);
   EXPECT_EQ(t.run.seed, s.run.seed);
 }
 

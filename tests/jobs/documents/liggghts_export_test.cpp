@@ -248,7 +248,8 @@ TEST(LiggghtsExport, G1ScriptCarriesPerPairCoefficientsOfDeriveMaterial) {
       const auto& p = (i < 3 && j < 3) ? mat.pp(i, j) : mat.pw(std::min(i, j) < 3 ? std::min(i, j) : 0);
       EXPECT_NEAR(kn[i * 4 + j], 1.0e4, 1e-7);
       EXPECT_NEAR(kt[i * 4 + j], 2.0 / 7.0 * 1.0e4, 1e-7);
-      EXPECT_NEAR(gn[i * 4 + j], p.gamma_n, 1e-11 * p.gamma_n);
+      const double gamma_n = std::get<solver::LinearCoefficients>(p.law).gamma_n;
+      EXPECT_NEAR(gn[i * 4 + j], gamma_n, 1e-11 * gamma_n);
       EXPECT_EQ(gt[i * 4 + j], 0.0);
       EXPECT_NEAR(mu[i * 4 + j], 0.5, 1e-15);
     }

@@ -28,11 +28,6 @@ inline bool operator==(const Particles& a, const Particles& b) {
   return a.classes == b.classes && a.density_kg_m3 == b.density_kg_m3 && a.total_mass_kg == b.total_mass_kg &&
          a.packing == b.packing;
 }
-inline bool operator==(const ContactParams& a, const ContactParams& b) {
-  return a.restitution == b.restitution && a.friction == b.friction && a.rolling_friction == b.rolling_friction &&
-         a.normal_stiffness_n_per_m == b.normal_stiffness_n_per_m && a.collision_time_s == b.collision_time_s &&
-         a.tangential_stiffness_ratio == b.tangential_stiffness_ratio;
-}
 inline bool operator==(const Material& a, const Material& b) {
   return a.particle_particle == b.particle_particle && a.particle_wall == b.particle_wall &&
          a.clip_attractive_normal_force == b.clip_attractive_normal_force;

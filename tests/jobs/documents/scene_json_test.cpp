@@ -199,7 +199,7 @@ TEST(SceneJson, DefaultsComeFromSceneHeader) {
   EXPECT_EQ(s.particles.classes.at(0).shape, solver::ShapeSpec{solver::SphereShape{}});
   EXPECT_EQ(s.material.particle_particle.restitution, d.material.particle_particle.restitution);
   EXPECT_EQ(s.material.particle_particle.friction, d.material.particle_particle.friction);
-  EXPECT_EQ(s.material.particle_particle.tangential_stiffness_ratio, 2.0 / 7.0);
+  EXPECT_EQ(std::get<solver::LinearSpringParams>(s.material.particle_particle.law).tangential_stiffness_ratio, 2.0 / 7.0);
   EXPECT_EQ(s.material.clip_attractive_normal_force, d.material.clip_attractive_normal_force);
   EXPECT_EQ(s.deck, d.deck);
   EXPECT_EQ(s.motion, d.motion);
