@@ -17,6 +17,7 @@ add_executable(sievebench
   cmd_query.cpp
   cmd_export.cpp
   cmd_export_liggghts.cpp
+  cmd_contact.cpp
   cmd_rerun.cpp
   cmd_cancel.cpp
   cmd_demo.cpp

@@ -25,6 +25,7 @@ Action setup_bench(CLI::App&);
 Action setup_chart(CLI::App&);
 Action setup_check(CLI::App&);
 Action setup_predict(CLI::App&);
+Action setup_contact(CLI::App&);
 
 // The one table of subcommands (name, one-line summary, option set-up).
 const std::vector<Command>& commands() {
@@ -42,6 +43,7 @@ const std::vector<Command>& commands() {
       {"show", "one job: state, attempt history, run summary", &setup_show},
       {"query", "jobs with swept parameters and results; --sql for read-only SQL", &setup_query},
       {"export", "residual histories as CSV", &setup_export},
+      {"contact", "one binary collision with a scene's material and step: restitution, contact time, overlap", &setup_contact},
       {"export-liggghts", "write a scene as a LIGGGHTS input deck + STL meshes for cross-checks", &setup_export_liggghts},
       {"rerun", "re-queue failed (or other finished) jobs with new attempts", &setup_rerun},
       {"cancel", "cancel queued and running jobs", &setup_cancel},

@@ -14,3 +14,4 @@ sievebench_add_test(solver_rigid_rotation_test LABELS unit SOURCES rigid_rotatio
 sievebench_add_test(solver_rotor_symmetry_test LABELS unit SOURCES rotor_symmetry_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_sieve_size_test LABELS unit SOURCES sieve_size_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_integrator_test LABELS unit SOURCES integrator_test.cpp LIBS sievebench::solver)
+sievebench_add_test(solver_contact_impact_test LABELS unit SOURCES contact_impact_test.cpp LIBS sievebench::solver)

@@ -10,3 +10,4 @@ sievebench_add_test(verification_integrator_free_fall_test LABELS verification S
 sievebench_add_test(verification_integrator_contact_test LABELS verification SOURCES integrator_contact_test.cpp LIBS sievebench::solver)
 sievebench_add_test(verification_integrator_rotation_test LABELS verification SOURCES integrator_rotation_test.cpp LIBS sievebench::solver)
 sievebench_add_test(verification_integrator_stability_test LABELS verification SOURCES integrator_stability_test.cpp LIBS sievebench::solver)
+sievebench_add_test(verification_hertz_test LABELS verification SOURCES hertz_test.cpp LIBS sievebench::solver)

@@ -14,7 +14,9 @@ constexpr double kR = 1.5e-3;
 constexpr double kG = 9.81;
 constexpr double kMu = 0.5;
 
-// A sphere resting on the plane (static overlap m g / k) launched at v0 along x without spin.
+// A sphere resting on the plane (at the law's static overlap under its weight) launched at v0 along
+// x without spin; typed over the normal laws (contact_rig.h).
+template <class Law>
 struct Slider {
   Scene scene;
   Engine engine;
@@ -25,9 +27,10 @@ struct Slider {
   }
   static Scene make_scene() {
     Scene s = testing::blank_deck_scene(0.5, kMu, kG);
+    testing::LawRig<Law>::apply(s);
     testing::set_time_step(s, 1.0 / 20.0);
     const double m = 2500.0 * std::numbers::pi * std::pow(2 * kR, 3) / 6.0;
-    testing::use_packing(s, {{1, 0, 2 * kR, -0.4, 0.0, kR - m * kG / 1.0e4}});
+    testing::use_packing(s, {{1, 0, 2 * kR, -0.4, 0.0, kR - testing::LawRig<Law>::static_overlap(s, m * kG, kR)}});
     return s;
   }
   void advance(double t) {
@@ -36,24 +39,29 @@ struct Slider {
   }
 };
 
+template <class Law>
+class VerificationFriction : public ::testing::Test {};
+TYPED_TEST_SUITE(VerificationFriction, testing::Laws, testing::LawName);
+
 // While sliding, |F_t| = mu m g: v(t) = v0 - mu g t. The spring reaches the Coulomb limit within
-// one step (mu m g / k_t = 6e-8 m << v0 dt); normal-force fluctuations are < 1e-3 m g at rest
-// overlap. Tolerance 0.5 % of the velocity change 0.147 m/s over 0.03 s.
-TEST(VerificationFriction, SlidingDeceleratesAtMuG) {
+// one step (linear: mu m g / k_t = 6e-8 m; Hertz, E = 1e7 Pa: 5e-7 m; both << v0 dt ~ 7e-6 m);
+// normal-force fluctuations are < 1e-3 m g at rest overlap. Tolerance 0.5 % of the velocity change
+// 0.147 m/s over 0.03 s.
+TYPED_TEST(VerificationFriction, SlidingDeceleratesAtMuG) {
   const double v0 = 1.0;
-  Slider s(v0);
+  Slider<TypeParam> s(v0);
   s.advance(0.03);
   const double t = s.engine.time();
   EXPECT_NEAR(s.engine.state().v[0].x(), v0 - kMu * kG * t, 0.005 * kMu * kG * t);
 }
 
 // Rolling without slip is reached at t = 2 v0 / (7 mu g) with v = 5/7 v0 (solid sphere,
-// I = 2/5 m r^2). After it the undamped tangential spring rings with amplitude ~ mu g / w_t
-// ~ 3e-4 m/s (w_t = sqrt(3.5 k_t / m)); averaged over 0.01 s this is negligible. Tolerance 0.3 %
-// of 5/7 v0, and the rolling condition v = w r (lever r - delta/2) to 0.5 %.
-TEST(VerificationFriction, SlidingSphereRollsAtFiveSevenths) {
+// I = 2/5 m r^2). After it the tangential spring rings with amplitude ~ mu g / w_t ~ 3e-4 m/s
+// (linear, undamped; the Hertz-Mindlin spring is damped); averaged over 0.01 s this is negligible.
+// Tolerance 0.3 % of 5/7 v0, and the rolling condition v = w r (lever r - delta/2) to 0.5 %.
+TYPED_TEST(VerificationFriction, SlidingSphereRollsAtFiveSevenths) {
   const double v0 = 1.0;
-  Slider s(v0);
+  Slider<TypeParam> s(v0);
   s.advance(2.0 * v0 / (7.0 * kMu * kG) + 0.01);
   double v = 0.0, w = 0.0;
   const int n = 1000;
@@ -71,7 +79,7 @@ TEST(VerificationFriction, SlidingSphereRollsAtFiveSevenths) {
 // screening-models.md §4.6), e_n stays the normal restitution, and the energy ratio is close to the
 // LIGGGHTS 3.8.0 values for the same scheme and step (§6.2): band +-0.03 around the peer value,
 // which covers the peer's +-0.5 % onset wobble and our different contact-onset phase.
-TEST(VerificationFriction, ObliqueImpactsNeverGainEnergy) {
+TEST(VerificationFrictionOblique, ObliqueImpactsNeverGainEnergy) {
   struct Case {
     double theta_deg, peer_ke_ratio;
   };

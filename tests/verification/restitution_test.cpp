@@ -37,10 +37,14 @@ struct Impact {
   double duration_s = 0.0;       // steps with overlap > 0, times dt
   double expected_tc_s = 0.0;
   double dt_s = 0.0;
+  PairParams pair;       // the contact's pair parameters
+  double r_eff_m = 0.0;  // R* of the contact
 };
 
-Impact impact(Geometry geom, double e, double fraction_of_tc) {
+// `law` sets the normal law of both pair kinds (default: the base scene's linear law).
+Impact impact(Geometry geom, double e, double fraction_of_tc, void (*law)(Scene&) = nullptr) {
   Scene s = geom == Geometry::sphere_edge ? testing::base_scene() : testing::blank_deck_scene(e, 0.5, 0.0);
+  if (law) law(s);
   s.material.particle_particle.restitution = e;
   s.material.particle_wall.restitution = e;
   s.gravity_m_s2 = 0.0;
@@ -106,7 +110,9 @@ Impact impact(Geometry geom, double e, double fraction_of_tc) {
   out.dt_s = eng.dt();
   out.duration_s = in_contact * eng.dt();
   const auto& mat = eng.material();
-  out.expected_tc_s = geom == Geometry::sphere_sphere ? mat.pp(0, 0).contact_time : mat.pw(0).contact_time;
+  out.pair = geom == Geometry::sphere_sphere ? mat.pp(0, 0) : mat.pw(0);
+  out.expected_tc_s = out.pair.contact_time;
+  out.r_eff_m = geom == Geometry::sphere_sphere ? 0.5 * kR : kR;
   return out;
 }
 
@@ -148,8 +154,9 @@ TEST(VerificationRestitutionAtG1Step, DeficitLikePeerScheme) {
 
 // Apex energies (kinetic + potential, relative to the initial energy) of a sphere bouncing on the
 // plane at e = 1 under gravity, dropped from 2 mm.
-std::vector<double> elastic_apex_energies(double fraction_of_tc, int bounces) {
+std::vector<double> elastic_apex_energies(double fraction_of_tc, int bounces, void (*law)(Scene&) = nullptr) {
   Scene s = testing::blank_deck_scene(1.0, 0.0, 9.81);
+  if (law) law(s);
   testing::set_time_step(s, fraction_of_tc);
   const double h0 = 2.0e-3;  // drop height of the lowest point
   testing::use_packing(s, {{1, 0, 2 * kR, 0.0, 0.0, kR + h0}});
@@ -186,6 +193,36 @@ TEST(VerificationRestitutionElastic, NoEnergyGainOverManyBounces) {
   EXPECT_LT(gain20, 2e-4);
   EXPECT_GT(gain20, -2e-4);
   EXPECT_LT(std::abs(gain50), std::abs(gain20) / 3.0);
+}
+
+// ---- every normal law (typed over NormalLawParams, contact_rig.h) -----------------------------
+
+template <class Law>
+class VerificationRestitutionLaw : public ::testing::Test {};
+TYPED_TEST_SUITE(VerificationRestitutionLaw, testing::Laws, testing::LawName);
+
+// Each law against its own reference at 1 m/s approach (linear: e and the exact t_c; Hertz: the
+// damped Hertz ODE integrated by RK4, contact_rig.h), dt = t_c,min/200 of the law. Tolerances as
+// MatchesTargetAndContactTime above: the scheme's O(dt/t_c) error is ~0.1-0.4 % at t_c/200 -> 1 %
+// of e plus 0.002; the duration counts whole steps -> 3 dt.
+TYPED_TEST(VerificationRestitutionLaw, MatchesTheLawsReference) {
+  for (const Geometry g : {Geometry::sphere_sphere, Geometry::sphere_plane, Geometry::sphere_edge}) {
+    for (const double e : {0.1, 0.5, 0.9}) {
+      SCOPED_TRACE(name_of(g) + " e = " + std::to_string(e));
+      const Impact r = impact(g, e, 1.0 / 200.0, testing::LawRig<TypeParam>::apply);
+      const testing::ReferenceImpact ref = testing::LawRig<TypeParam>::reference(r.pair, e, r.r_eff_m, 1.0);
+      EXPECT_NEAR(r.restitution, ref.restitution, 0.01 * ref.restitution + 0.002);
+      EXPECT_NEAR(r.duration_s, ref.contact_time_s, 3.0 * r.dt_s);
+    }
+  }
+}
+
+// e = 1: every apex energy of 30 bounces within 1e-4 of the initial one at t_c/200 (as
+// NoEnergyGainOverManyBounces above).
+TYPED_TEST(VerificationRestitutionLaw, ElasticBouncesKeepTheEnergy) {
+  const auto apex = elastic_apex_energies(1.0 / 200.0, 30, testing::LawRig<TypeParam>::apply);
+  ASSERT_EQ(apex.size(), 30u);
+  for (const double e : apex) EXPECT_NEAR(e, 1.0, 1e-4);
 }
 
 }  // namespace
