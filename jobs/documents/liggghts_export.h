@@ -2,7 +2,11 @@
 // an established code. Pure: Scene -> file contents; write_liggghts_export puts them into a directory.
 //
 // Files (deck frame, SI units, `units si`):
-//   in.sievebench         input script: hooke/stiffness, absolute_damping on, tangential history,
+//   in.sievebench         input script. Hertz scenes ("normal_law": "hertz"): model hertz tangential
+//                         history, tangential_damping on, per-type youngsModulus / poissonsRatio
+//                         (walls: E_w = 1/(2/E_pw - 1/E_pp), exact for a shared nu), per type-pair
+//                         coefficientRestitution / coefficientFriction (docs/hertz-mindlin.md §5).
+//                         Linear scenes: hooke/stiffness, absolute_damping on, tangential history,
 //                         tangential_damping off, limitForce = clip_attractive_normal_force, optional
 //                         rolling_friction cdt; per type-pair kn, kt, gamman_abs, gammat_abs (= 0),
 //                         coefficientFriction (solver/material.h derive_material, so LIGGGHTS uses

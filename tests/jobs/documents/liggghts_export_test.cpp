@@ -345,6 +345,45 @@ Problem single_problem(const solver::Scene& s, const LiggghtsExportOptions& o = 
   return {};
 }
 
+// Hertz scenes: LIGGGHTS `model hertz tangential history` with per-type E, nu (the wall type's E
+// solves E*_pw = E_pw / (2 (1 - nu^2)) exactly) and per type-pair e, mu; the same model on the walls.
+TEST(LiggghtsExport, HertzSceneWritesTheHertzDeck) {
+  solver::Scene s = bench::g1_scene();
+  s.material.particle_particle.law = solver::HertzMindlinParams{5.0e6, 0.25};
+  s.material.particle_wall.law = solver::HertzMindlinParams{8.0e6, 0.25};
+  s.material.particle_wall.restitution = 0.6;
+  const LiggghtsExport e = export_liggghts(s);
+  const std::string& in = e.files.front().content;
+  EXPECT_NE(in.find("pair_style gran model hertz tangential history tangential_damping on limitForce off\n"),
+            std::string::npos) << in;
+  EXPECT_NE(in.find("meshes deck sidewalls tangential_damping on limitForce off\n"), std::string::npos);
+  EXPECT_EQ(in.find("hooke"), std::string::npos);
+  // E_w = 1 / (2/8e6 - 1/5e6) = 2e7 Pa.
+  EXPECT_NE(in.find("fix m_E all property/global youngsModulus peratomtype 5000000 5000000 5000000 20000000\n"),
+            std::string::npos);
+  EXPECT_NE(in.find("fix m_nu all property/global poissonsRatio peratomtype 0.25 0.25 0.25 0.25\n"), std::string::npos);
+  int n = 0;
+  const auto rest = pair_values(in, "coefficientRestitution", n);
+  EXPECT_EQ(n, 4);
+  ASSERT_EQ(rest.size(), 16u);
+  EXPECT_EQ(rest[0], 0.5);
+  EXPECT_EQ(rest[3], 0.6);
+  EXPECT_EQ(rest[15], 0.6);
+  EXPECT_NE(in.find("coefficientFriction"), std::string::npos);
+}
+
+TEST(LiggghtsExport, HertzExportLimitsNameTheirField) {
+  solver::Scene mixed = bench::g1_scene();
+  mixed.material.particle_particle.law = solver::HertzMindlinParams{5.0e6, 0.25};
+  EXPECT_EQ(single_problem(mixed).path, "/material/particle_wall/normal_law");
+  solver::Scene nu = mixed;
+  nu.material.particle_wall.law = solver::HertzMindlinParams{5.0e6, 0.3};
+  EXPECT_EQ(single_problem(nu).path, "/material/particle_wall/poisson_ratio");
+  solver::Scene stiff = mixed;
+  stiff.material.particle_wall.law = solver::HertzMindlinParams{1.0e7, 0.25};
+  EXPECT_EQ(single_problem(stiff).path, "/material/particle_wall/youngs_modulus_pa");
+}
+
 TEST(LiggghtsExport, UnsupportedFeaturesNameTheirField) {
   solver::Scene clump = bench::g1_scene();
   clump.particles.classes[1].shape = solver::RodShape{};
