@@ -6,6 +6,7 @@
 // JSON: {"restitution": ..., "contact_time_s": ..., "max_overlap_m": ..., "tangential_restitution": ...}
 // (round-trip numbers; tangential_restitution null at A = 0, where there is no tangential motion).
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <string>
@@ -61,14 +62,15 @@ Action setup_contact(CLI::App& app) {
     }
     Table t;
     t.columns = {"restitution", "contact_time_s", "max_overlap_m", "tangential_restitution", "dt_s"};
-    const Cell et = r.tangential_restitution ? Cell{*r.tangential_restitution} : Cell{};
+    // No tangential restitution at A = 0: NaN -> an empty cell.
+    const double et = r.tangential_restitution.value_or(std::numeric_limits<double>::quiet_NaN());
     if (o->format == Format::csv) {
-      t.rows.push_back({r.restitution, r.contact_time_s, r.max_overlap_m, et, r.dt_s});
+      t.rows.push_back({number_cell(r.restitution), number_cell(r.contact_time_s), number_cell(r.max_overlap_m),
+                        number_cell(et), number_cell(r.dt_s)});
     } else {
       // For people: 4 significant digits.
       t.rows.push_back({rounded_cell(r.restitution), rounded_cell(r.contact_time_s), rounded_cell(r.max_overlap_m),
-                        r.tangential_restitution ? rounded_cell(*r.tangential_restitution) : Cell{},
-                        rounded_cell(r.dt_s)});
+                        rounded_cell(et), rounded_cell(r.dt_s)});
     }
     print_table(t, o->format, std::cout);
     return kExitOk;

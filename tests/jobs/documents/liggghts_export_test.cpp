@@ -375,13 +375,13 @@ TEST(LiggghtsExport, HertzSceneWritesTheHertzDeck) {
 TEST(LiggghtsExport, HertzExportLimitsNameTheirField) {
   solver::Scene mixed = bench::g1_scene();
   mixed.material.particle_particle.law = solver::HertzMindlinParams{5.0e6, 0.25};
-  EXPECT_EQ(single_problem(mixed).path, "/material/particle_wall/normal_law");
+  EXPECT_EQ(single_problem(mixed).pointer, "/material/particle_wall/normal_law");
   solver::Scene nu = mixed;
   nu.material.particle_wall.law = solver::HertzMindlinParams{5.0e6, 0.3};
-  EXPECT_EQ(single_problem(nu).path, "/material/particle_wall/poisson_ratio");
+  EXPECT_EQ(single_problem(nu).pointer, "/material/particle_wall/poisson_ratio");
   solver::Scene stiff = mixed;
   stiff.material.particle_wall.law = solver::HertzMindlinParams{1.0e7, 0.25};
-  EXPECT_EQ(single_problem(stiff).path, "/material/particle_wall/youngs_modulus_pa");
+  EXPECT_EQ(single_problem(stiff).pointer, "/material/particle_wall/youngs_modulus_pa");
 }
 
 TEST(LiggghtsExport, UnsupportedFeaturesNameTheirField) {

@@ -52,8 +52,8 @@ Scene rich_scene() {
   s.particles.classes = {{"fines", 0.003, 200, std::nullopt, solver::SphereShape{}},
                          {"over", 0.0071, 20, std::nullopt, solver::SphereShape{}}};
   s.particles.packing = solver::RandomPacking{0.0007, 0.035, 0.0001, 5000};
-  s.material.particle_particle = {0.45, 0.4, 0.1, 12000.0, std::nullopt, 0.3};
-  s.material.particle_wall = {0.6, 0.35, 0.05, std::nullopt, 1.5e-4, 0.25};
+  s.material.particle_particle = {0.45, 0.4, 0.1, solver::LinearSpringParams{12000.0, std::nullopt, 0.3}};
+  s.material.particle_wall = {0.6, 0.35, 0.05, solver::LinearSpringParams{std::nullopt, 1.5e-4, 0.25}};
   s.material.clip_attractive_normal_force = true;
   s.deck.length_m = 0.07;
   s.deck.width_m = 0.05;
@@ -605,6 +605,38 @@ TEST(SceneJsonRanges, OutOfRangeScenesAreRefusedWithTheirPointers) {
     c.mutate(doc);
     const std::vector<Problem> problems = problems_of(doc);
     EXPECT_TRUE(has_problem(problems, c.pointer, c.fragment)) << c.name << ": " << pointers_of(problems);
+  }
+}
+
+// Hertz material: round trip, and bad values / keys refused with their JSON Pointer.
+TEST(SceneJsonRanges, HertzMaterialRoundTripsAndBadValuesNameTheirKey) {
+  json doc = example_scene_json();
+  doc["material"]["particle_particle"] = {{"normal_law", "hertz"}, {"youngs_modulus_pa", 5e6}, {"poisson_ratio", 0.25},
+                                          {"restitution", 0.5}, {"friction", 0.5}};
+  const solver::Scene s = parse_scene(doc);
+  EXPECT_EQ(s.material.particle_particle.law, (solver::NormalLawParams{solver::HertzMindlinParams{5e6, 0.25}}));
+  EXPECT_EQ(parse_scene(scene_to_json(s)), s);
+  EXPECT_EQ(scene_to_json(s)["material"]["particle_particle"]["normal_law"], "hertz");
+  EXPECT_FALSE(scene_to_json(s)["material"]["particle_wall"].contains("normal_law"));
+  const std::pair<std::function<void(json&)>, std::string> cases[] = {
+      {[](json& d) { d["material"]["particle_particle"]["youngs_modulus_pa"] = -1; },
+       "/material/particle_particle/youngs_modulus_pa"},
+      {[](json& d) { d["material"]["particle_particle"].erase("youngs_modulus_pa"); },
+       "/material/particle_particle/youngs_modulus_pa"},
+      {[](json& d) { d["material"]["particle_particle"]["poisson_ratio"] = 0.6; },
+       "/material/particle_particle/poisson_ratio"},
+      {[](json& d) { d["material"]["particle_particle"]["normal_law"] = "hooke"; },
+       "/material/particle_particle/normal_law"},
+      {[](json& d) { d["material"]["particle_particle"]["normal_stiffness_n_per_m"] = 1e4; },
+       "/material/particle_particle/normal_stiffness_n_per_m"},
+      {[](json& d) { d["material"]["particle_particle"]["youngs_modulus_pa"] = 10.0; },
+       "/material/particle_particle/youngs_modulus_pa"},
+  };
+  for (const auto& [mutate, pointer] : cases) {
+    json bad = doc;
+    mutate(bad);
+    const std::vector<Problem> problems = problems_of(bad);
+    EXPECT_TRUE(has_problem(problems, pointer, "")) << pointer << ": " << pointers_of(problems);
   }
 }
 
