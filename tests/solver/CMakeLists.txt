@@ -17,3 +17,4 @@ sievebench_add_test(solver_size_distribution_test LABELS unit SOURCES size_distr
 sievebench_add_test(solver_saved_state_test LABELS unit SOURCES saved_state_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_threading_test LABELS unit SOURCES threading_test.cpp LIBS sievebench::solver)
 sievebench_add_test(solver_spatial_sort_test LABELS unit SOURCES spatial_sort_test.cpp LIBS sievebench::solver)
+sievebench_add_test(solver_contact_impact_test LABELS unit SOURCES contact_impact_test.cpp LIBS sievebench::solver)

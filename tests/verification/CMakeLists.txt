@@ -18,3 +18,4 @@ foreach(t verification_clump_test verification_run_bookkeeping_test)
                        PROPERTIES LABELS verification ENVIRONMENT SIEVEBENCH_TEST_THREADS=2
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+sievebench_add_test(verification_hertz_test LABELS verification SOURCES hertz_test.cpp LIBS sievebench::solver)
