@@ -321,8 +321,12 @@ TEST(JobsStudy, LoadStudyReadsSettingsStatesAndCurvesFromTheDatabase) {
   {
     db::Connection c = tdb.open_migrated();
     db::SweepSpec spec = db::testing::make_sweep("dt-study", 1);
-    spec.spec_json = R"({"name":"dt-study","axes":[{"path":"/motion/frequency_hz","values":[20,21]}]})";
-    std::vector<db::NewJob> jobs = db::testing::make_jobs(2);  // frequency 20, 21
+    // A numerical-setting axis: a study over physical parameters alone is refused (see below).
+    spec.spec_json =
+        R"({"name":"dt-study","axes":[{"path":"/run/time_step/fraction_of_contact_time","values":[0.02,0.05]}]})";
+    std::vector<db::NewJob> jobs = db::testing::make_jobs(2);
+    jobs[0].axes_json = R"({"/run/time_step/fraction_of_contact_time":0.02})";
+    jobs[1].axes_json = R"({"/run/time_step/fraction_of_contact_time":0.05})";
     db::insert_sweep(c, spec, jobs, 1.0);
     const auto j1 = db::claim_next(c, db::testing::worker("w"), 60.0, 2.0);
     db::RunRecord run = db::testing::make_run(5, 0);
@@ -338,9 +342,9 @@ TEST(JobsStudy, LoadStudyReadsSettingsStatesAndCurvesFromTheDatabase) {
   }
   const Study s = load_study(tdb.path(), "dt-study", {});
   EXPECT_EQ(s.sweep_name, "dt-study");
-  EXPECT_EQ(s.axes, std::vector<std::string>{"/motion/frequency_hz"});
+  EXPECT_EQ(s.axes, std::vector<std::string>{"/run/time_step/fraction_of_contact_time"});
   ASSERT_EQ(s.settings.size(), 2u);
-  EXPECT_EQ(s.settings[0].setting, (std::vector<AxisValue>{{"/motion/frequency_hz", "20"}}));
+  EXPECT_EQ(s.settings[0].setting, (std::vector<AxisValue>{{"/run/time_step/fraction_of_contact_time", "0.02"}}));
   EXPECT_EQ(s.settings[0].verdict, Verdict::reference);
   EXPECT_EQ(s.settings[0].median_cpu_s, 3.0);
   EXPECT_EQ(s.settings[0].median_particle_steps, 1000.0);
