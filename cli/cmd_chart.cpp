@@ -190,11 +190,10 @@ Action setup_chart(CLI::App& app) {
   rank->add_option("--by", o->by,
                    "swept parameter: axis JSON Pointer or its last token (default: the first swept parameter by "
                    "pointer)");
-  const std::map<std::string, jobs::RankScope> scopes{
+  const std::vector<std::pair<std::string, jobs::RankScope>> scopes{
       {"all", jobs::RankScope::all}, {"undersize", jobs::RankScope::undersize}, {"classes", jobs::RankScope::classes}};
-  rank->add_option("--scope", o->scope, "curves compared: all (each class and the whole undersize), undersize, classes")
-      ->transform(CLI::CheckedTransformer(scopes, CLI::ignore_case))
-      ->default_str("all");
+  const std::string scope_help = "curves compared: all (each class and the whole undersize), undersize, classes";
+  add_choice_option(*rank, "--scope", o->scope, scopes, scope_help, "all");
   add_out_option(*rank, o->out);
   add_size_option(*rank, o->size);
 
@@ -202,9 +201,7 @@ Action setup_chart(CLI::App& app) {
       "cd", "critical-difference diagram: models on the mean-rank axis of `sievebench rank`, groups not distinguishable joined");
   add_db_option(*cdd, o->db);
   cdd->add_option("--sweep", o->sweep, "sweep name or id")->required();
-  cdd->add_option("--scope", o->scope, "curves compared: all (each class and the whole undersize), undersize, classes")
-      ->transform(CLI::CheckedTransformer(scopes, CLI::ignore_case))
-      ->default_str("all");
+  add_choice_option(*cdd, "--scope", o->scope, scopes, scope_help, "all");
   add_out_option(*cdd, o->out);
   add_size_option(*cdd, o->size);
 

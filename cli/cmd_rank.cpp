@@ -29,19 +29,16 @@ Action setup_rank(CLI::App& app) {
   app.add_option("--sweep", o->sweep, "sweep name or id (default: every sweep)");
   app.add_option("--by", o->benchmark.by,
                  "break down by this swept parameter only: axis JSON Pointer or its last token (default: every axis)");
-  const std::map<std::string, jobs::RankScope> scopes{
-      {"all", jobs::RankScope::all}, {"undersize", jobs::RankScope::undersize}, {"classes", jobs::RankScope::classes}};
-  app.add_option("--scope", o->benchmark.scope,
-                 "curves compared: all (each class and the whole undersize), undersize, classes")
-      ->transform(CLI::CheckedTransformer(scopes, CLI::ignore_case))
-      ->default_str("all");
-  const std::map<std::string, jobs::BenchmarkScore> scores{{"cross_seed", jobs::BenchmarkScore::cross_seed},
-                                                           {"aicc", jobs::BenchmarkScore::aicc}};
-  app.add_option("--score", o->benchmark.score,
-                 "what ranks the models in a block: cross_seed (fit one seed, predict the others) or aicc "
-                 "(in-sample delta AICc; joint and windowed fits left out)")
-      ->transform(CLI::CheckedTransformer(scores, CLI::ignore_case))
-      ->default_str("cross_seed");
+  add_choice_option<jobs::RankScope>(
+      app, "--scope", o->benchmark.scope,
+      {{"all", jobs::RankScope::all}, {"undersize", jobs::RankScope::undersize}, {"classes", jobs::RankScope::classes}},
+      "curves compared: all (each class and the whole undersize), undersize, classes", "all");
+  add_choice_option<jobs::BenchmarkScore>(
+      app, "--score", o->benchmark.score,
+      {{"cross_seed", jobs::BenchmarkScore::cross_seed}, {"aicc", jobs::BenchmarkScore::aicc}},
+      "what ranks the models in a block: cross_seed (fit one seed, predict the others) or aicc "
+      "(in-sample delta AICc; joint and windowed fits left out)",
+      "cross_seed");
   app.add_option("--resamples", o->benchmark.n_resamples, "cluster-bootstrap resamples over points")
       ->check(CLI::Range(1000, 1000000))
       ->capture_default_str();

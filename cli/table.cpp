@@ -20,12 +20,9 @@ std::size_t g_table_width = kTableWidth;
 }  // namespace
 
 void add_format_option(CLI::App& app, Format& format) {
-  const std::map<std::string, Format> names{{"table", Format::table}, {"csv", Format::csv}, {"json", Format::json}};
-  // The transformer's own description ("ENUM:value in {csv->1,...}") is replaced by the names.
-  app.add_option("--format", format, "output format (default table)")
-      ->transform(CLI::CheckedTransformer(names, CLI::ignore_case).description(""))
-      ->type_name("table|csv|json")
-      ->default_str("table");
+  add_choice_option<Format>(app, "--format", format,
+                            {{"table", Format::table}, {"csv", Format::csv}, {"json", Format::json}},
+                            "output format (default table)", "table");
   app.add_flag_callback(
       "--wide", [] { g_table_width = 0; },
       "table format: every column on one line however wide (default: wrap into blocks of at most " +

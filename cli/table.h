@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -23,6 +24,20 @@ struct Table {
 
 // Width the table format fits by default (characters).
 inline constexpr std::size_t kTableWidth = 120;
+
+// Adds an option `name` taking one of the `choices` names (case-insensitive), default `default_name`.
+// --help shows `name a|b|c=default`, not CLI11's transformer text `ENUM:value in {a->0,...} OR {0,...}`.
+template <typename T>
+CLI::Option* add_choice_option(CLI::App& app, const std::string& name, T& value,
+                               const std::vector<std::pair<std::string, T>>& choices, const std::string& description,
+                               const std::string& default_name) {
+  std::string names;
+  for (const auto& c : choices) names += (names.empty() ? "" : "|") + c.first;
+  return app.add_option(name, value, description)
+      ->transform(CLI::CheckedTransformer(choices, CLI::ignore_case).description(""))
+      ->type_name(names)
+      ->default_str(default_name);
+}
 
 // Adds `--format table|csv|json` (default table) and `--wide` (table format: no wrapping).
 void add_format_option(CLI::App& app, Format& format);
