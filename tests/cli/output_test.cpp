@@ -39,9 +39,13 @@ class CliOutput : public ::testing::Test {
  protected:
   // A sweep of 2 x 2 points x `seeds` seeds over the example scene with awkward numbers: a dt/t_c of
   // 0.025 (not exactly representable) and a frequency of 20.123456789 Hz.
-  void submit(const std::string& name = "out", int seeds = 1) {
+  // `output_interval_s` > 0 replaces the scene's 10 ms (6 samples in 0.05 s: too few for any fit,
+  // which needs >= 8 distinct samples, fitting/fit.cpp).
+  void submit(const std::string& name = "out", int seeds = 1, double output_interval_s = 0.0) {
+    nlohmann::json base = short_scene(name);
+    if (output_interval_s > 0.0) base["run"]["output_interval_s"] = output_interval_s;
     nlohmann::json sweep = {{"name", name},
-                            {"base", short_scene(name)},
+                            {"base", base},
                             {"axes",
                              {{{"path", "/run/time_step/fraction_of_contact_time"}, {"values", {0.025, 0.05}}},
                               {{"path", "/motion/frequency_hz"}, {"values", {20.123456789, 25}}}}},
@@ -134,9 +138,12 @@ TEST_F(CliOutput, DryRunListsEveryCase) {
 // `rank --format csv` stacked two different tables in one CSV. Also: two sweeps of different base
 // scenes with the same axis values are told apart in rank's point labels (by sweep name).
 TEST_F(CliOutput, RankCsvIsOneTable) {
-  submit("rk", 2);
+  // 11 samples per curve so that the models are fitted (the parameter_spread table has rows).
+  submit("rk", 2, 0.005);
+  nlohmann::json other_base = short_scene("rk");
+  other_base["run"]["output_interval_s"] = 0.005;
   nlohmann::json other = {{"name", "rk-b"},
-                          {"base", short_scene("rk")},
+                          {"base", other_base},
                           {"axes",
                            {{{"path", "/run/time_step/fraction_of_contact_time"}, {"values", {0.025, 0.05}}},
                             {{"path", "/motion/frequency_hz"}, {"values", {20.123456789, 25}}}}},
