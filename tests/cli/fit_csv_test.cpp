@@ -214,7 +214,9 @@ TEST_F(FitCsvTest, ReportHasIntervalsCorrelationsChiSquareBicAndUnits) {
   EXPECT_TRUE(j.at("units").at("rmse").get<std::string>().find("R [-]") == 0);
   int checked = 0;
   for (const auto& f : j.at("fits")) {
-    if (f.at("status") != "ok") continue;
+    // A poor fit (first_order on Weibull data: RMSE ~0.075 > 0.05 on R) is converged and reported in
+    // full too, as lmfit reports a bad fit: both ok and poor_fit rows are checked.
+    if (f.at("status") != "ok" && f.at("status") != "poor_fit") continue;
     SCOPED_TRACE(f.at("model").get<std::string>() + " " + f.at("curve").get<std::string>());
     const int n = f.at("n_points"), p = f.at("n_params");
     EXPECT_EQ(f.at("dof"), n - p);
@@ -239,12 +241,14 @@ TEST_F(FitCsvTest, ReportHasIntervalsCorrelationsChiSquareBicAndUnits) {
         ASSERT_TRUE(rho.is_number());
         EXPECT_LE(std::abs(rho.get<double>()), 1.0 + 1e-12);
         EXPECT_NEAR(rho.get<double>(), f.at("correlation").at(other).at(name).get<double>(), 1e-12);  // symmetric
-        if (other == name) EXPECT_NEAR(rho.get<double>(), 1.0, 1e-12);
+        if (other == name) {
+          EXPECT_NEAR(rho.get<double>(), 1.0, 1e-12);
+        }
       }
     }
     ++checked;
   }
-  EXPECT_GE(checked, 4);
+  EXPECT_EQ(checked, 6);  // 2 models x (fines, near, undersize)
   const Result t = run("fit-csv " + csv + " --models weibull");
   ASSERT_EQ(t.exit_code, 0) << t.err;
   for (const char* part : {"parameters:", "correlations:", "ci95_lo", "reduced_chi2", "bic", "r2", "in units of R [-]"}) {
@@ -280,7 +284,9 @@ TEST_F(FitCsvTest, PoorFitsAreRankedAfterTheUsableOnesByAicc) {
     std::sort(poor_ranks.begin(), poor_ranks.end());
     for (std::size_t i = 0; i < poor_ranks.size(); ++i) {
       EXPECT_GT(poor_ranks[i].second, worst_usable) << curve;
-      if (i) EXPECT_GT(poor_ranks[i].second, poor_ranks[i - 1].second) << curve << ": no tie";
+      if (i) {
+        EXPECT_GT(poor_ranks[i].second, poor_ranks[i - 1].second) << curve << ": no tie";
+      }
     }
     poor += static_cast<int>(poor_ranks.size());
   }
