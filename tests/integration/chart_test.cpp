@@ -223,8 +223,10 @@ TEST_F(ChartCommand, EveryKindFromASmallStoredStudy) {
     EXPECT_EQ(drawn, expected);
     const std::string gp = box_.read("out/" + stem + ".gp");
     EXPECT_TRUE(contains(gp, "sweep charts, job " + std::to_string(job))) << gp.substr(0, 400);
-    EXPECT_TRUE(contains(gp, "fraction_of_contact_time="));
-    EXPECT_TRUE(contains(gp, "frequency_hz="));
+    // The setting in words and units (setting_text), not raw keys: "frequency = 20 Hz".
+    EXPECT_TRUE(contains(gp, "fraction of contact time = ")) << gp.substr(0, 400);
+    EXPECT_TRUE(contains(gp, "frequency = ")) << gp.substr(0, 400);
+    EXPECT_FALSE(contains(gp, "frequency_hz=")) << gp.substr(0, 400);
     for (const auto& [scope, model] : expected) EXPECT_TRUE(contains(gp, "eq '" + model + "'")) << model;
   }
 
