@@ -124,15 +124,30 @@ TEST(FileSafety, SimulateOutAndVtkFramesNeverFollowPlantedLinks) {
   box.write("scene.json", short_scene("s").dump());
   box.write("victim", "precious");
   fs::create_symlink(box.path("victim"), box.path("curve.csv"));
+  // Default binary XML frames: every kind of file the writer makes is planted.
   fs::create_directory(box.path("vtk"));
-  fs::create_symlink(box.path("victim"), box.path("vtk/frame_000000.vtk"));
-  fs::create_symlink(box.path("victim"), box.path("vtk/frames.vtk.series"));
+  for (const char* name : {"frame_000000.vtp", "deck_000000.vtp", "frames.pvd", "passages.vtp"}) {
+    fs::create_symlink(box.path("victim"), box.path(std::string("vtk/") + name));
+  }
   const auto r = box.run({"simulate", "scene.json", "--out", "curve.csv", "--vtk", "vtk", "--quiet"}, {}, 120);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(box.read("victim"), "precious");
   EXPECT_EQ(box.read("curve.csv").rfind("t_s,", 0), 0u);
-  EXPECT_EQ(box.read("vtk/frame_000000.vtk").rfind("# vtk DataFile", 0), 0u);
-  EXPECT_TRUE(contains(box.read("vtk/frames.vtk.series"), "file-series-version"));
+  for (const char* name : {"frame_000000.vtp", "deck_000000.vtp", "frames.pvd", "passages.vtp"}) {
+    EXPECT_FALSE(fs::is_symlink(box.path(std::string("vtk/") + name))) << name;
+    EXPECT_EQ(box.read(std::string("vtk/") + name).rfind("<?xml", 0), 0u) << name;
+  }
+  EXPECT_TRUE(contains(box.read("vtk/frames.pvd"), "frame_000000.vtp"));
+  // The legacy ASCII frames, asked for by --vtk-format legacy.
+  fs::create_directory(box.path("vtk_legacy"));
+  fs::create_symlink(box.path("victim"), box.path("vtk_legacy/frame_000000.vtk"));
+  fs::create_symlink(box.path("victim"), box.path("vtk_legacy/frames.vtk.series"));
+  const auto l = box.run(
+      {"simulate", "scene.json", "--vtk", "vtk_legacy", "--vtk-format", "legacy", "--quiet"}, {}, 120);
+  ASSERT_EQ(l.exit_code, 0) << l.err;
+  EXPECT_EQ(box.read("victim"), "precious");
+  EXPECT_EQ(box.read("vtk_legacy/frame_000000.vtk").rfind("# vtk DataFile", 0), 0u);
+  EXPECT_TRUE(contains(box.read("vtk_legacy/frames.vtk.series"), "file-series-version"));
 }
 
 // run-task given a manifest whose result_dir is outside --shared-dir (absolute, or with ..) exits 1
@@ -186,8 +201,13 @@ TEST(FileSafety, ChartLabelsFromAUserCsvNeverRunAsCode) {
   }
   const std::string svg = box.read("out/pareto_points.svg");
   for (const char* tag : {"grpA", "grpB", "grpC", "grpD", "grpE"}) EXPECT_TRUE(contains(svg, tag)) << tag;
-  EXPECT_EQ(names(box.path("out")), (std::set<std::string>{"pareto_points.csv", "pareto_points.gp",
-                                                            "pareto_points.png", "pareto_points.svg"}));
+  std::set<std::string> expected{"pareto_points.csv", "pareto_points.gp", "pareto_points.png", "pareto_points.svg"};
+  // The PDF (default where gnuplot has pdfcairo) comes from the same script: the markers above cover it.
+  if (jobs::probe_pdf_terminal(*jobs::find_gnuplot().path)) {
+    expected.insert("pareto_points.pdf");
+    EXPECT_EQ(box.read("out/pareto_points.pdf").rfind("%PDF-", 0), 0u);
+  }
+  EXPECT_EQ(names(box.path("out")), expected);
 }
 
 }  // namespace
