@@ -83,6 +83,7 @@ Vtp read_vtp(const std::string& bytes) {
       if (close.empty() && rest.find('/') == std::string::npos) section = name;
       continue;
     }
+    if (!close.empty()) continue;                      // </DataArray> of the inline TimeValue
     if (attr(rest, "format") != "appended") continue;  // the inline TimeValue
     VtpArray a;
     a.type = attr(rest, "type");
@@ -230,14 +231,21 @@ TEST_F(VtkOutput, BinaryFramesParseWithEveryFieldDeckAndPassages) {
   ASSERT_TRUE(fs::exists(dir_ / "legacy" / "frames.vtk.series"));
   ASSERT_TRUE(fs::exists(dir_ / "legacy" / "frame_000000.vtk"));
   EXPECT_EQ(slurp(dir_ / "legacy" / "frame_000000.vtk").rfind("# vtk DataFile Version 3.0\n", 0), 0u);
-  // Size per particle of the first frame (same seed: same particles in both formats). ASCII writes
-  // round-trip doubles (~18 characters per value, ~150 bytes per particle); binary 4 bytes per value
-  // (44 bytes per particle with its vertex cell) after an XML header of fixed size (~1.3 kB, which
-  // dominates small frames only): the appended block per particle is below 0.35 of the ASCII bytes.
-  const std::string bin0 = slurp(d / parts0[0].second), ascii0 = slurp(dir_ / "legacy" / "frame_000000.vtk");
-  const double n0 = static_cast<double>(read_vtp(bin0).counts.at("NumberOfPoints"));
-  const double payload = static_cast<double>(bin0.size() - bin0.find("<AppendedData"));
-  EXPECT_LT(payload / n0, 0.35 * static_cast<double>(ascii0.size()) / n0) << payload << " vs " << ascii0.size();
+  // Size per particle of the last frame, a moving bed (same seed: same particles in both formats).
+  // ASCII writes round-trip doubles (~18 characters per value, ~150 bytes per particle); binary 4
+  // bytes per value (44 bytes per particle with its vertex cell) after an XML header (~2 kB) and 13
+  // 8-byte array headers of fixed size, which dominate a 30-particle frame (left out: they do not
+  // grow with the particles): the array data per particle is below 0.35 of the ASCII
+  // bytes per particle (0.29 measured; 0.35 still fails any text or double-precision encoding).
+  const std::string last = parts0.back().second;
+  const std::string ascii_name = last.substr(0, last.rfind('.')) + ".vtk";
+  ASSERT_TRUE(fs::exists(dir_ / "legacy" / ascii_name)) << ascii_name;
+  const std::string ascii = slurp(dir_ / "legacy" / ascii_name);
+  const Vtp bin = read_vtp(slurp(d / last));
+  const double n_last = static_cast<double>(bin.counts.at("NumberOfPoints"));
+  double data_bytes = 0.0;
+  for (const auto& [name, a] : bin.arrays) data_bytes += static_cast<double>(a.values.size()) * (a.type == "Float64" ? 8 : 4);
+  EXPECT_LT(data_bytes / n_last, 0.35 * static_cast<double>(ascii.size()) / n_last) << data_bytes << " vs " << ascii.size();
   EXPECT_GT(total_size(dir_ / "legacy", "frame_", ".vtk"), 0u);
 }
 
