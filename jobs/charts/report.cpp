@@ -66,13 +66,15 @@ struct Page {
     body << "<p class=\"note\">" << esc(n) << "</p>\n";
   }
 
-  // Renders the chart and puts it inline as a figure (or says why it is missing).
-  void figure(Chart chart, const std::string& stem_prefix, const std::string& caption) {
-    chart.stem = stem_prefix + chart.stem;
+  // Renders the chart into chart_dir/<sweep_dir>/ and puts it inline as a figure (or says why it is
+  // missing). The stem stays the chart's own: its gnuplot commands read <stem>.csv (Chart::plot), so
+  // the charts of several sweeps are kept apart by directory, not by renaming.
+  void figure(const Chart& chart, const std::string& sweep_dir, const std::string& caption) {
     const int id = ++seq;
+    const std::string file = sweep_dir + "/" + chart.stem;
     body << "<figure id=\"fig-" << id << "\">\n";
     try {
-      const ChartFiles f = write_chart(chart, chart_dir, *gnuplot);
+      const ChartFiles f = write_chart(chart, chart_dir / sweep_dir, *gnuplot);
       if (f.rendered) {
         std::ifstream in(f.svg, std::ios::binary);
         std::stringstream s;
@@ -81,14 +83,14 @@ struct Page {
         ++n_charts;
       } else {
         body << "<p class=\"note\">chart not rendered: " << esc(f.message) << "</p>\n";
-        notes.push_back("chart " + chart.stem + " not rendered: " + f.message);
+        notes.push_back("chart " + file + " not rendered: " + f.message);
       }
     } catch (const std::exception& e) {
       body << "<p class=\"note\">chart not rendered: " << esc(e.what()) << "</p>\n";
-      notes.push_back("chart " + chart.stem + " failed: " + e.what());
+      notes.push_back("chart " + file + " failed: " + e.what());
     }
     body << "<figcaption>" << esc(caption) << " <span class=\"file\">(data and gnuplot script: charts/"
-         << esc(chart.stem) << ".csv, .gp)</span>";
+         << esc(file) << ".csv, .gp)</span>";
     for (const auto& n : chart.notes) body << "<br><span class=\"file\">note: " << esc(n) << "</span>";
     body << "</figcaption>\n</figure>\n";
   }
@@ -182,7 +184,7 @@ Chart trend_chart(const std::string& sweep, const std::string& axis, const std::
 
 void sweep_section(Page& pg, const ReportOptions& o, db::Connection& c, const db::SweepRow& sw) {
   const std::string sid = "sweep-" + std::to_string(sw.id.value);
-  const std::string prefix = "s" + std::to_string(sw.id.value) + "_";
+  const std::string prefix = "s" + std::to_string(sw.id.value);  // this sweep's charts: DIR/charts/s<id>/
   const std::string ref = std::to_string(sw.id.value);  // analysis functions take the name or the id
   pg.section(sid, "Sweep " + sw.name + " (id " + ref + ")");
   const json spec = json::parse(sw.spec_json, nullptr, false);
@@ -255,9 +257,10 @@ void sweep_section(Page& pg, const ReportOptions& o, db::Connection& c, const db
     ranking = rank_database(o.db_path, ref, ro);
     best = best_model(ranking.models);
     for (const ParameterRanking& by : ranking.by_parameter) {
-      Chart ch = ranking_chart(sw.name, by, ranking.n_runs, ranking.n_comparisons);
-      ch.stem += "_" + file_stem_token(last_token(by.parameter));
-      pg.figure(std::move(ch), prefix, "mean AICc rank of each model per value of " + by.parameter);
+      // One heatmap per axis, each in a directory of its own (the stem names the sweep only).
+      pg.figure(ranking_chart(sw.name, by, ranking.n_runs, ranking.n_comparisons),
+                prefix + "/" + file_stem_token(last_token(by.parameter)),
+                "mean AICc rank of each model per value of " + by.parameter);
     }
     if (ranking.n_comparisons == 0) pg.note("no stored fits to rank (run `sievebench fit`)");
   } catch (const std::exception& e) {
@@ -396,16 +399,65 @@ std::string inline_svg(std::string_view svg, std::string_view prefix) {
   const std::size_t start = svg.find("<svg");
   if (start == std::string_view::npos) throw std::invalid_argument("inline_svg: no <svg element");
   std::string s(svg.substr(start));
-  // Prefix ids and local references; gnuplot quotes attribute values with ' or ".
+  // Prefix ids and local references; gnuplot quotes attribute values with ' or ". A '>' in text
+  // content (gnuplot leaves it as is: valid XML) becomes &gt;, so that text from a user (a class
+  // named "x<img src=y>") never reads as the end of a tag. Comments and CDATA are copied whole.
   std::string out;
   out.reserve(s.size() + 1024);
+  bool in_tag = false;
+  char quote = 0;  // the quote of the attribute value being read, inside a tag
+  std::map<std::string, int> id_count;
   for (std::size_t i = 0; i < s.size();) {
+    if (!in_tag) {
+      bool copied = false;
+      for (const auto& [open, close] : {std::pair<std::string_view, std::string_view>{"<!--", "-->"},
+                                        std::pair<std::string_view, std::string_view>{"<![CDATA[", "]]>"}}) {
+        if (s.compare(i, open.size(), open) == 0) {
+          const std::size_t e = s.find(close, i + open.size());
+          const std::size_t end = e == std::string::npos ? s.size() : e + close.size();
+          out.append(s, i, end - i);
+          i = end;
+          copied = true;
+          break;
+        }
+      }
+      if (copied) continue;
+      if (s[i] == '<') in_tag = true;
+      if (s[i] == '>') {
+        out += "&gt;";
+        ++i;
+        continue;
+      }
+    } else if (quote) {
+      if (s[i] == quote) quote = 0;
+    } else if (s[i] == '\'' || s[i] == '"') {
+      quote = s[i];
+    } else if (s[i] == '>') {
+      in_tag = false;
+    }
     bool done = false;
     for (const std::string_view pat : {" id='", " id=\"", "href='#", "href=\"#", "url(#"}) {
-      if (s.compare(i, pat.size(), pat) == 0) {
+      // In tags only, outside attribute values but for url(#..): text stays as written.
+      if (in_tag && (!quote || pat[0] == 'u') && s.compare(i, pat.size(), pat) == 0) {
         out.append(pat);
         out.append(prefix);
         i += pat.size();
+        if (pat[1] == 'i') {
+          // gnuplot writes some ids twice (the plot groups again for an opaque key): a repeat gets
+          // "-2", "-3", ... so that ids stay unique on the page (references keep the first).
+          const std::size_t e = s.find(pat.back(), i);
+          if (e != std::string::npos) {
+            const std::string id = s.substr(i, e - i);
+            const int n = ++id_count[id];
+            out.append(id);
+            if (n > 1) out.append("-" + std::to_string(n));
+            i = e;
+          }
+        }
+        // The pattern's own opening quote starts an attribute value ("url(#" is inside one already).
+        if (!quote) quote = pat.find('\'') != std::string_view::npos ? '\''
+                                      : pat.find('"') != std::string_view::npos ? '"'
+                                                                                 : 0;
         done = true;
         break;
       }

@@ -8,7 +8,7 @@
 // each run with its fits (anchors #run-<job>, up to max_runs, listed in a table of the jobs);
 // provenance (sievebench version and git hash of this binary and of each run, case keys).
 // All text from the database (names, labels, errors, JSON) is HTML-escaped. The chart files stay in
-// DIR/charts/ (CSV + gnuplot script + PNG/SVG/PDF, see jobs/charts/chart_output.h); every file is
+// DIR/charts/s<sweep id>/ (CSV + gnuplot script + PNG/SVG/PDF, see jobs/charts/chart_output.h); every file is
 // written by jobs::write_file_atomic / write_chart (no planted link is followed).
 #pragma once
 
@@ -27,7 +27,9 @@ std::string html_escape(std::string_view text);
 
 // An SVG file from gnuplot as an inline element: the XML declaration and DOCTYPE dropped, every id
 // and local reference (id='x', href='#x', url(#x)) prefixed with `prefix` so that several charts on
-// one page do not share ids. std::invalid_argument if there is no <svg element.
+// one page do not share ids (an id gnuplot repeats within one file gets "-2", "-3", ...); a '>' in
+// text content is written &gt;. std::invalid_argument if there is
+// no <svg element.
 std::string inline_svg(std::string_view svg, std::string_view prefix);
 
 struct ReportOptions {

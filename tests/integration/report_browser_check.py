@@ -68,12 +68,16 @@ class Browser:
                 # No name resolves and no proxy is used: nothing can leave the machine.
                 "--host-resolver-rules=MAP * ~NOTFOUND", "--no-proxy-server", "about:blank"]
 
+        # Chromium reads fd 3 and writes fd 4. Popen closes every fd not in pass_fds after preexec_fn,
+        # so 3 and 4 themselves are kept; the copies (os.dup: above every inherited fd) let neither
+        # dup2 clobber the other pipe end.
         def fds():
-            os.dup2(to_child_r, 3)
-            os.dup2(from_child_w, 4)
+            r, w = os.dup(to_child_r), os.dup(from_child_w)
+            os.dup2(r, 3)
+            os.dup2(w, 4)
         self.proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
                                      stderr=open(os.path.join(workdir, "chromium.log"), "wb"),
-                                     preexec_fn=fds, pass_fds=(to_child_r, from_child_w))
+                                     preexec_fn=fds, pass_fds=(3, 4))
         os.close(to_child_r)
         os.close(from_child_w)
         self.buf, self.next_id, self.events = b"", 0, []

@@ -11,11 +11,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <regex>
 #include <set>
 #include <string>
+#include <string_view>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -149,8 +152,23 @@ TEST_F(ReportCommand, SelfContainedAndEveryUserStringEscaped) {
   EXPECT_FALSE(contains(html_, "</pre><b>"));
   EXPECT_TRUE(contains(html_, "dt&lt;script&gt;alert(1)&lt;/script&gt;&amp;&quot;q&quot;&#39;"));
   // No reference to anything outside the page: no src= attribute, no http(s) URL other than the
-  // XML namespace names of the inline SVG (identifiers, never fetched).
-  EXPECT_FALSE(std::regex_search(html_, std::regex("\\ssrc\\s*=")));
+  // XML namespace names of the inline SVG (identifiers, never fetched). Attributes only: the hostile
+  // class name holds "src=" as (escaped) text, and every '<' and '>' of text is escaped, so a match
+  // between '<' and the next '>' is inside a tag.
+  const auto src_attribute = [](const std::string& page) {  // "<... src =" (no regex: tags can be long)
+    for (std::size_t lt = page.find('<'); lt != std::string::npos; lt = page.find('<', lt + 1)) {
+      const std::string_view tag(page.data() + lt, std::min(page.find('>', lt), page.size()) - lt);
+      for (std::size_t p = tag.find("src"); p != std::string_view::npos; p = tag.find("src", p + 1)) {
+        std::size_t q = p + 3;
+        while (q < tag.size() && std::isspace(static_cast<unsigned char>(tag[q]))) ++q;
+        if (std::isspace(static_cast<unsigned char>(tag[p - 1])) && q < tag.size() && tag[q] == '=') return true;
+      }
+    }
+    return false;
+  };
+  EXPECT_FALSE(src_attribute(html_));
+  EXPECT_TRUE(src_attribute("<p>x</p><img\n  src = 'y'>"));  // the check itself finds one
+  EXPECT_TRUE(contains(html_, "fines&lt;img src=x onerror=alert(2)&gt;"));  // the class name, as text
   std::string stripped = std::regex_replace(html_, std::regex("xmlns(:[a-z]+)?=\"http://www\\.w3\\.org/[^\"]*\""), "");
   EXPECT_FALSE(contains(stripped, "http://")) << stripped.substr(stripped.find("http://"), 120);
   EXPECT_FALSE(contains(stripped, "https://"));
