@@ -22,7 +22,7 @@ Action setup_rank(CLI::App& app) {
     std::string db = "./sievebench.db", sweep;
     jobs::BenchmarkOptions benchmark;
     Format format = Format::table;
-    std::string table = "models";
+    std::string table;  // empty: every section in one table
   };
   auto o = std::make_shared<Options>();
   add_db_option(app, o->db);
@@ -44,10 +44,9 @@ Action setup_rank(CLI::App& app) {
       ->capture_default_str();
   add_format_option(app, o->format);
   app.add_option("--table", o->table,
-                 "with --format csv: which table to write (one table per CSV): models, summary, parameter_spread, "
-                 "noise_floor")
-      ->check(CLI::IsMember(rank_csv_tables()))
-      ->capture_default_str();
+                 "with --format csv: write only this section, with its own columns (default: every section in "
+                 "one table with a `section` column): models, summary, parameter_spread, noise_floor")
+      ->check(CLI::IsMember(rank_csv_tables()));
   return [o]() {
     const jobs::BenchmarkReport r = jobs::benchmark_database(o->db, o->sweep, o->benchmark);
     if (r.overall.n_runs == 0 || r.overall.models.empty()) {

@@ -339,14 +339,19 @@ void print_benchmark(const jobs::BenchmarkReport& r, Format format, std::ostream
     return;
   }
   if (format == Format::csv) {
-    // One table per CSV: the rows of one section, with its own columns.
-    const auto cols = csv_section_columns(csv_table);
+    // One table per CSV: every section in one table with a `section` column (the default), or with
+    // --table the rows of one section with its own columns.
     Table all{{"section", "parameter", "value"}, {}};
     for (const auto& [name, c] : kCsvSections)
       for (const char* col : c)
         if (std::find(all.columns.begin(), all.columns.end(), col) == all.columns.end()) all.columns.emplace_back(col);
     csv_rows(b, "", "", all);
     for (const auto& br : r.by_parameter) csv_rows(br.benchmark, br.parameter, br.value, all);
+    if (csv_table.empty()) {
+      print_table(all, Format::csv, out);
+      return;
+    }
+    const auto cols = csv_section_columns(csv_table);
     Table t{{"parameter", "value"}, {}};
     std::vector<std::size_t> index{1, 2};
     for (const char* c : cols) {

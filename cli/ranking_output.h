@@ -31,16 +31,18 @@ void print_sections(const std::vector<std::pair<std::string, Table>>& sections, 
 //   verdict), the groups in plain words, then the tables models, parameter_spread, noise_floor and
 //   by_parameter (each breakdown value with its own verdict and groups); numbers to 4 significant
 //   digits;
-// * csv: ONE table per output, chosen by `csv_table` (rank_csv_tables(): models, the default;
-//   summary; parameter_spread; noise_floor), with that table's own columns after the breakdown's
-//   `parameter` and `value` (empty for the overall benchmark); round-trip numbers;
+// * csv: ONE table per output: by default every section in one table with a `section` column
+//   (summary, model, parameter_spread, noise_floor) and the union of their columns; with
+//   `csv_table` (rank_csv_tables(): models, summary, parameter_spread, noise_floor) the rows of that
+//   section alone with its own columns. Both after the breakdown's `parameter` and `value` (empty
+//   for the overall benchmark); round-trip numbers;
 // * json: {score, n_runs, n_points, n_seeds, n_blocks, noise_floor, friedman_chi2, friedman_p,
 //   iman_davenport_f, iman_davenport_p, nemenyi_cd, too_few_points, verdict, groups, models,
 //   parameter_spread, noise_floor_blocks, by_parameter: [{parameter, value, ...same keys}]}; per model
 //   mean_rank, mean_rank_ci [lo, hi], win_rate, win_rate_ci, cross_seed_error,
 //   error_over_noise_floor, in_sample_rmse, mean_delta_aicc, failures, blocks, group (0 = best).
 void print_benchmark(const jobs::BenchmarkReport& report, Format format, std::ostream& out,
-                     const std::string& csv_table = "models");
+                     const std::string& csv_table = "");
 
 // The csv tables of print_benchmark, in order.
 std::vector<std::string> rank_csv_tables();

@@ -174,6 +174,18 @@ TEST_F(CliOutput, RankCsvIsOneTable) {
     }
   }
   EXPECT_EQ(box_.run({"rank", "--format", "csv", "--table", "nope"}).exit_code, 2);
+  // Without --table: every section in one table, told apart by the `section` column.
+  const auto all = box_.run({"rank", "--format", "csv"});
+  ASSERT_EQ(all.exit_code, 0) << all.err;
+  const std::vector<std::string> all_lines = lines_of(all.out);
+  ASSERT_GE(all_lines.size(), 5u) << all.out;
+  EXPECT_EQ(all_lines[0].rfind("section,parameter,value,", 0), 0u) << all_lines[0];
+  std::set<std::string> sections;
+  for (std::size_t k = 1; k < all_lines.size(); ++k) {
+    ASSERT_FALSE(all_lines[k].empty()) << "a blank line separates stacked tables";
+    sections.insert(all_lines[k].substr(0, all_lines[k].find(',')));
+  }
+  EXPECT_EQ(sections, (std::set<std::string>{"summary", "model", "parameter_spread", "noise_floor"}));
 
   // `fit` printed one line per run and no ETA: now one progress line (on a terminal) and a summary;
   // --verbose keeps the per-run lines.

@@ -57,10 +57,12 @@ TEST(RankDemo, GroupsIntervalsAndProbabilisticModelsRanked) {
 
   const auto csv = box.run({"rank", "--format", "csv"}, {}, 120);
   ASSERT_EQ(csv.exit_code, 0) << csv.err;
-  // One table per CSV: the models table by default (`--table` picks another, tests/cli/output_test.cpp).
-  EXPECT_EQ(csv.out.rfind("parameter,value,model,group,mean_rank,", 0), 0u) << csv.out.substr(0, 200);
+  // One table per CSV: by default every section with a `section` column (`--table` picks one
+  // section with its own columns, tests/cli/output_test.cpp).
+  EXPECT_EQ(csv.out.rfind("section,parameter,value,", 0), 0u) << csv.out.substr(0, 200);
   EXPECT_EQ(csv.out.find("\n\n"), std::string::npos);  // one table
-  EXPECT_EQ(csv.out.find("section"), std::string::npos);
+  for (const char* section : {"\nsummary,", "\nmodel,", "\nparameter_spread,", "\nnoise_floor,"})
+    EXPECT_NE(csv.out.find(section), std::string::npos) << section;
 }
 
 }  // namespace
