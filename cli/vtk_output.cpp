@@ -157,6 +157,8 @@ std::string vtp_particles(const solver::Frame& f) {
   pd.point_data.push_back(ints("size_class", f.size_class));
   pd.point_data.push_back(ints("id", f.id));
   pd.point_data.push_back(floats("velocity_m_s", 3, {&f.vx_m_s, &f.vy_m_s, &f.vz_m_s}));
+  pd.point_data.push_back(floats("angular_velocity_rad_s", 3, {&f.wx_rad_s, &f.wy_rad_s, &f.wz_rad_s}));
+  pd.point_data.push_back(floats("orientation", 4, {&f.qw, &f.qx, &f.qy, &f.qz}));
   return to_vtp(pd);
 }
 

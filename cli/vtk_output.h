@@ -5,8 +5,9 @@
 // Files in DIR:
 //   frame_NNNNNN.vtp   particles of one output time: one vertex per sphere (clump members are their
 //                      spheres, sharing the clump's id) with point fields radius_m, size_class, id,
-//                      velocity_m_s (3), and field data TimeValue [s]. Glyph filter: scale by radius_m.
-//                      (Angular velocity and clump orientation are not in solver::Frame yet.)
+//                      velocity_m_s (3), angular_velocity_rad_s (3), orientation (4: unit quaternion
+//                      w, x, y, z of the clump a member belongs to; identity for free spheres), and
+//                      field data TimeValue [s]. Glyph filter: scale by radius_m.
 //   deck_NNNNNN.vtp    the deck at the same time, translated by its displacement X(t): polygons of
 //                      the deck top face and the four side walls (from the underside to the side-wall
 //                      height), lines of the apertures (plate hole outlines on the top face; woven

@@ -534,6 +534,9 @@ void Engine::index_pairs() {
 // serial order -- the pairs (k, i), k < i, by k (all precede the row of i in the sorted list), then
 // the row (i, j) by j -- followed by its walls; (3) per body, its members. The worst overlap is
 // reduced per chunk and combined in chunk order, pairs before walls, as the serial scan meets them.
+// `flatten`: every call in the serial loop is inlined (contact geometry, laws, Eigen kernels), so
+// that its speed does not depend on GCC's per-unit inlining budget, which the other law
+// instantiations and the threaded passes in this file would otherwise exhaust (docs/threading.md).
 template <class N, class T, class R>
 __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& tangential,
                                                      const std::vector<R>& rolling) {
@@ -660,7 +663,7 @@ __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& norma
   auto& pairs = neighbors_.pairs();
   // The threaded passes as a function of their own (noinline): inlined here, they would double the
   // size of this function and GCC would stop inlining the contact kernels into the serial loop
-  // (G1 single-thread 1.5x slower, BENCHMARKS.md "Threads").
+  // (G1 single-thread 1.5x slower, BENCHMARKS.md "Large scenes and threads").
   auto threaded = [&]() __attribute__((noinline)) {
     if (!pairs_indexed_) index_pairs();
     const int np = static_cast<int>(pairs.size());

@@ -95,6 +95,15 @@ Frame capture_frame(const Engine& engine, double t_s) {
     f.vx_m_s.push_back(v.x());
     f.vy_m_s.push_back(v.y());
     f.vz_m_s.push_back(v.z());
+    const Vec3 w = k < 0 ? p.omega[i] : b.omega[k];
+    f.wx_rad_s.push_back(w.x());
+    f.wy_rad_s.push_back(w.y());
+    f.wz_rad_s.push_back(w.z());
+    const Eigen::Quaterniond q = k < 0 ? Eigen::Quaterniond::Identity() : b.q[k];
+    f.qw.push_back(q.w());
+    f.qx.push_back(q.x());
+    f.qy.push_back(q.y());
+    f.qz.push_back(q.z());
   }
   return f;
 }

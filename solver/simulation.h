@@ -63,6 +63,10 @@ struct Frame {
   std::vector<double> radius_m;
   std::vector<double> x_m, y_m, z_m;      // deck-at-rest frame
   std::vector<double> vx_m_s, vy_m_s, vz_m_s;
+  std::vector<double> wx_rad_s, wy_rad_s, wz_rad_s;  // angular velocity (clump members: the body's)
+  // Orientation as a unit quaternion (w, x, y, z) body-to-deck frame: a clump member carries its
+  // body's, a free sphere the identity (its own rotation is not tracked, only its spin).
+  std::vector<double> qw, qx, qy, qz;
 };
 
 struct RunHooks {

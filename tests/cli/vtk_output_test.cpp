@@ -2,7 +2,8 @@
 // 0.1 s of vibration) writes the binary XML frames (default) and, with --vtk-format legacy, the
 // ASCII frames of before. A minimal reader written here parses every .vtp (XML header up to the
 // appended block, each DataArray's UInt64 byte count and values): the particle frames hold the
-// positions and the fields radius_m, size_class, id and velocity_m_s; the deck frames hold the deck
+// positions and the fields radius_m, size_class, id, velocity_m_s, angular_velocity_rad_s and
+// orientation; the deck frames hold the deck
 // face and four side walls translated by the deck's displacement; frames.pvd lists every frame;
 // passages.vtp has one point per passage seen. The binary particle frames are much smaller than the
 // ASCII ones.
@@ -183,12 +184,19 @@ TEST_F(VtkOutput, BinaryFramesParseWithEveryFieldDeckAndPassages) {
     EXPECT_EQ(p.counts.at("NumberOfVerts"), n);
     const std::map<std::string, int> expected = {{"Points/Points", 3},     {"PointData/radius_m", 1},
                                                  {"PointData/size_class", 1}, {"PointData/id", 1},
-                                                 {"PointData/velocity_m_s", 3}};
+                                                 {"PointData/velocity_m_s", 3}, {"PointData/angular_velocity_rad_s", 3},
+                                                 {"PointData/orientation", 4}};
     for (const auto& [name, comps] : expected) {
       ASSERT_TRUE(p.arrays.count(name)) << name;
       EXPECT_EQ(p.arrays.at(name).components, comps) << name;
       EXPECT_EQ(p.arrays.at(name).values.size(), static_cast<std::size_t>(n * comps)) << name;
     }
+    // Orientations are unit quaternions (Float32 rounding: |q| within 1e-6 of 1).
+    const auto& q = p.arrays.at("PointData/orientation").values;
+    for (std::size_t k = 0; k + 3 < q.size(); k += 4) {
+      EXPECT_NEAR(std::sqrt(q[k] * q[k] + q[k + 1] * q[k + 1] + q[k + 2] * q[k + 2] + q[k + 3] * q[k + 3]), 1.0, 1e-6);
+    }
+    for (double w : p.arrays.at("PointData/angular_velocity_rad_s").values) EXPECT_TRUE(std::isfinite(w));
     for (double r : p.arrays.at("PointData/radius_m").values) EXPECT_TRUE(std::abs(r - 0.0015) < 1e-9 || std::abs(r - 0.0035) < 1e-9) << r;
     // Settled particles move with the deck once it vibrates: some velocity at the last frame.
     if (f == parts0.size() - 1) {
@@ -244,7 +252,11 @@ TEST_F(VtkOutput, BinaryFramesParseWithEveryFieldDeckAndPassages) {
   const Vtp bin = read_vtp(slurp(d / last));
   const double n_last = static_cast<double>(bin.counts.at("NumberOfPoints"));
   double data_bytes = 0.0;
-  for (const auto& [name, a] : bin.arrays) data_bytes += static_cast<double>(a.values.size()) * (a.type == "Float64" ? 8 : 4);
+  // Like for like: the arrays both formats hold (the legacy frames have no spin or orientation).
+  for (const auto& [name, a] : bin.arrays) {
+    if (name == "PointData/angular_velocity_rad_s" || name == "PointData/orientation") continue;
+    data_bytes += static_cast<double>(a.values.size()) * (a.type == "Float64" ? 8 : 4);
+  }
   EXPECT_LT(data_bytes / n_last, 0.35 * static_cast<double>(ascii.size()) / n_last) << data_bytes << " vs " << ascii.size();
   EXPECT_GT(total_size(dir_ / "legacy", "frame_", ".vtk"), 0u);
 }
