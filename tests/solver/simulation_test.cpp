@@ -45,24 +45,26 @@ TEST(SolverSimulation, FrameGivesClumpMembersTheirBodysVelocityField) {
     const Vec3 v(f.vx_m_s[i], f.vy_m_s[i], f.vz_m_s[i]), x(f.x_m[i], f.y_m[i], f.z_m[i]);
     EXPECT_EQ(x, e.state().x[i]);
     const Vec3 w(f.wx_rad_s[i], f.wy_rad_s[i], f.wz_rad_s[i]);
-    const Eigen::Quaterniond q(f.qw[i], f.qx[i], f.qy[i], f.qz[i]);
+    const Eigen::Quaterniond qf(f.qw[i], f.qx[i], f.qy[i], f.qz[i]);
     if (e.state().body[i] < 0) {
       EXPECT_EQ(v, e.state().v[i]);
       EXPECT_EQ(w, e.state().omega[i]);
-      EXPECT_EQ(q.coeffs(), Eigen::Quaterniond::Identity().coeffs());  // free spheres: identity
+      EXPECT_EQ(qf.coeffs(), Eigen::Quaterniond::Identity().coeffs());  // free spheres: identity
       continue;
     }
     EXPECT_EQ(f.id[i], 2);
     // Members carry their body's spin and orientation, exactly (copies).
     EXPECT_EQ(w, b.omega[0]);
-    EXPECT_EQ(q.coeffs(), b.q[0].coeffs());
+    EXPECT_EQ(qf.coeffs(), b.q[0].coeffs());
     EXPECT_NEAR((v - (b.v[0] + b.omega[0].cross(x - b.x[0]))).norm(), 0.0, 1e-12 * scale);
   }
   const Vec3 v1(f.vx_m_s[1], f.vy_m_s[1], f.vz_m_s[1]), v2(f.vx_m_s[2], f.vy_m_s[2], f.vz_m_s[2]);
   const Vec3 x1(f.x_m[1], f.y_m[1], f.z_m[1]), x2(f.x_m[2], f.y_m[2], f.z_m[2]);
   EXPECT_GT((v1 - v2).norm(), 0.01 * scale);  // the body does spin: the check above is not vacuous
-  // ... and has turned away from its start orientation: the orientation check is not vacuous.
-  EXPECT_GT(std::abs(b.q[0].angularDistance(Eigen::Quaterniond::Identity())), 1e-3);
+  // ... its orientation is not the identity (what free spheres get), so the member check above is
+  // not vacuous, and it has turned from its start (|w| ~ 76 rad/s for 200 steps: ~0.1 rad).
+  EXPECT_GT(b.q[0].angularDistance(Eigen::Quaterniond::Identity()), 1e-3);
+  EXPECT_GT(b.q[0].angularDistance(q), 1e-3);
   EXPECT_NEAR((v1 - v2).dot(x1 - x2), 0.0, 1e-12 * scale * (x1 - x2).norm());
 }
 

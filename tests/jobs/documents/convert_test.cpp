@@ -15,7 +15,7 @@ using sievebench::testing::sphere_class;
 solver::RunResult two_class_result() {
   solver::RunResult r;
   r.classes = {sphere_class("fines", 0.003, 3.5e-5, 100, 3.5e-3), sphere_class("coarse", 0.007, 4.5e-4, 10, 4.5e-3)};
-  r.samples = {{0.0, {3.5e-3, 4.5e-3}, {100, 10}, 0.1}, {0.01, {1.75e-3, 4.5e-3}, {50, 10}, 0.05}};
+  r.samples = {{0.0, {3.5e-3, 4.5e-3}, {100, 10}, 0.1, {}, {}}, {0.01, {1.75e-3, 4.5e-3}, {50, 10}, 0.05, {}, {}}};
   r.passages = {{7, 0, 0.004}, {9, 0, 0.006}};
   r.diagnostics.steps = 1234;
   r.diagnostics.settle_steps = 234;

@@ -635,7 +635,7 @@ TEST(SceneJsonThreads, ParsedWrittenBackAndOmittedWhenOne) {
   EXPECT_EQ(s.run.threads, 4);
   EXPECT_EQ(scene_to_json(s)["run"]["threads"], 4);
   EXPECT_EQ(parse_scene(scene_to_json(s)).run.threads, 4);
-  for (const json bad : {json(0), json(solver::kMaxThreads + 1), json(2.5), json("2")}) {
+  for (const json& bad : {json(0), json(solver::kMaxThreads + 1), json(2.5), json("2")}) {
     doc["run"]["threads"] = bad;
     const auto problems = problems_of(doc);
     ASSERT_EQ(problems.size(), 1u) << bad.dump() << pointers_of(problems);

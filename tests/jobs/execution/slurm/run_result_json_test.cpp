@@ -86,7 +86,7 @@ TEST(SlurmRunResultJson, RandomDoublesRoundTripBitExactly) {
   for (int i = 0; i < 2000; ++i) {
     double v = std::bit_cast<double>(rng());
     if (!std::isfinite(v)) v = -0.0;
-    r.samples.push_back({v, {std::bit_cast<double>(rng() >> 2)}, {i}, 0.0});
+    r.samples.push_back({v, {std::bit_cast<double>(rng() >> 2)}, {i}, 0.0, {}, {}});
   }
   expect_identical(r, run_result_from_json(nlohmann::json::parse(run_result_to_json(r).dump())));
 }
