@@ -29,9 +29,13 @@ Curve combine_by_mass(const std::vector<Curve>& classes, std::string label) {
   out.t_s = classes.front().t_s;
   out.remaining.assign(out.t_s.size(), 0.0);
   out.initial = 0.0;
-  bool counts = true;
-  for (const Curve& c : classes) counts = counts && c.remaining_count.size() == c.t_s.size();
+  bool counts = true, sigmas = true;
+  for (const Curve& c : classes) {
+    counts = counts && c.remaining_count.size() == c.t_s.size();
+    sigmas = sigmas && !c.sigma.empty() && c.sigma.size() == c.t_s.size();
+  }
   if (counts) out.remaining_count.assign(out.t_s.size(), 0.0);
+  if (sigmas) out.sigma.assign(out.t_s.size(), 0.0);
   for (std::size_t k = 0; k < classes.size(); ++k) {
     const Curve& c = classes[k];
     const std::string name = c.label.empty() ? "class " + std::to_string(k) : c.label;
@@ -45,8 +49,10 @@ Curve combine_by_mass(const std::vector<Curve>& classes, std::string label) {
     for (std::size_t i = 0; i < c.t_s.size(); ++i) {
       out.remaining[i] += c.remaining[i];
       if (counts) out.remaining_count[i] += c.remaining_count[i];
+      if (sigmas) out.sigma[i] += c.sigma[i] * c.sigma[i];
     }
   }
+  for (double& v : out.sigma) v = std::sqrt(v);
   return out;
 }
 
@@ -103,6 +109,14 @@ CurveCheck prepare_curve(const Curve& in, std::size_t min_points, bool need_coun
   if (bad > 0) return fail(FitStatus::bad_input, L, std::to_string(bad) + " non-finite sample(s)");
   if (!std::isnan(in.initial) && !std::isfinite(in.initial))
     return fail(FitStatus::bad_input, L, "initial amount is not finite");
+  const bool have_sigma = !in.sigma.empty();
+  if (have_sigma && in.sigma.size() != n) return fail(FitStatus::bad_input, L, "sigma differs in length from t_s");
+  if (have_sigma && need_counts)
+    return fail(FitStatus::bad_input, L, "sigma (measurement uncertainties) applies to residual least squares only");
+  for (std::size_t i = 0; i < (have_sigma ? n : 0); ++i) {
+    if (!(std::isfinite(in.sigma[i]) && in.sigma[i] > 0.0))
+      return fail(FitStatus::bad_input, L, "sigma must be finite and > 0 (sample " + std::to_string(i) + ")");
+  }
 
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -113,19 +127,22 @@ CurveCheck prepare_curve(const Curve& in, std::size_t min_points, bool need_coun
       return fail(FitStatus::bad_input, L, "negative remaining amount at t_s = " + std::to_string(in.t_s[i]));
   }
   // Average duplicate times.
-  std::vector<double> t, w, c;
+  std::vector<double> t, w, c, sg;
   for (std::size_t k = 0; k < n;) {
     std::size_t e = k;
-    double sw = 0.0, sc = 0.0;
+    double sw = 0.0, sc = 0.0, sp = 0.0;  // sp: sum of precisions 1/sigma^2
     while (e < n && in.t_s[order[e]] == in.t_s[order[k]]) {
-      sw += in.remaining[order[e]];
+      const double prec = have_sigma ? 1.0 / (in.sigma[order[e]] * in.sigma[order[e]]) : 1.0;
+      sw += prec * in.remaining[order[e]];
+      sp += prec;
       if (have_counts) sc += in.remaining_count[order[e]];
       ++e;
     }
     const double m = static_cast<double>(e - k);
     t.push_back(in.t_s[order[k]]);
-    w.push_back(sw / m);
+    w.push_back(sw / sp);
     if (have_counts) c.push_back(sc / m);
+    if (have_sigma) sg.push_back(1.0 / std::sqrt(sp));
     k = e;
   }
   const double w0 = std::isnan(in.initial) ? w.front() : in.initial;
@@ -154,6 +171,7 @@ CurveCheck prepare_curve(const Curve& in, std::size_t min_points, bool need_coun
     for (double v : c) out.r.push_back(v / out.n0);
   } else {
     for (double v : w) out.r.push_back(v / w0);
+    for (double v : sg) out.sigma_r.push_back(v / w0);
   }
   if (out.t_s.size() < min_points)
     return fail(FitStatus::too_few_points, L,

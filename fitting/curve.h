@@ -22,6 +22,10 @@ struct Curve {
   std::vector<double> remaining_count;   // optional: particles still on the deck (needed for Poisson fits)
   double diameter_m = kNaN;              // representative class diameter (geometry models: gaudin_trials)
   std::string label;                     // names the curve in messages, e.g. "class 2", "undersize"
+  // Optional measurement uncertainty: 1-sigma of each `remaining` sample, in the unit of `remaining`
+  // (finite, > 0). Empty = unit weights. With it, least squares minimises chi^2 = sum ((R_model - R)/sigma_R)^2,
+  // sigma_R = sigma / W0 (W0 taken as exact). residual_ols only.
+  std::vector<double> sigma;
 };
 
 // Square-mesh deck geometry for probabilistic models (docs/screening-models.md §2).
@@ -46,7 +50,7 @@ Curve curve_from_remaining(std::vector<double> t_s, std::vector<double> remainin
 bool looks_like_fraction(const std::vector<double>& remaining);
 
 // Whole-undersize curve from class curves by mass: W(t) = sum_i W_i(t), W0 = sum_i W0_i, counts summed
-// when every class has them. All classes must share the sample times (throws std::invalid_argument
+// when every class has them, sigma = sqrt(sum_i sigma_i^2) (independent errors) when every class has one. All classes must share the sample times (throws std::invalid_argument
 // naming the offending class otherwise, or when a class has no usable W0).
 Curve combine_by_mass(const std::vector<Curve>& classes, std::string label = "undersize");
 
@@ -55,6 +59,7 @@ struct PreparedCurve {
   std::vector<double> t_s;
   std::vector<double> r;       // R = W/W0 (or count/N0 for Poisson fits)
   std::vector<double> count;   // remaining counts (empty unless Poisson)
+  std::vector<double> sigma_r; // 1-sigma of r (Curve::sigma / W0); empty = unit weights
   double n0 = kNaN;            // count at t = 0 (Poisson)
   double diameter_m = kNaN;
   std::string label;
@@ -66,7 +71,8 @@ struct CurveCheck {
 };
 
 // Validation and degenerate detectors (docs/fitting.md §5.1), run before Ceres sees anything: sorts by t,
-// averages duplicate times, normalises, then checks in order: lengths/finiteness/signs/W0 (bad_input),
+// averages duplicate times (inverse-variance weighted with sigma: the merged point has
+// sigma = (sum sigma_i^-2)^-1/2, so chi^2 changes by a parameter-free constant only), normalises, then checks in order: lengths/finiteness/signs/W0 (bad_input),
 // N < min_points (too_few_points), instant_passage, non_monotone, no_passage. `need_counts` demands
 // a usable remaining_count (Poisson increment fits). On success `out` holds the prepared curve.
 CurveCheck prepare_curve(const Curve& in, std::size_t min_points, bool need_counts, PreparedCurve& out);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -33,13 +34,32 @@ struct ModelOps {
   ceres::CostFunction* (*make_cost)(const ResidualData*) = nullptr;
   double (*predict)(const double* q, double t_s, const CurveInfo&) = nullptr;
   void (*to_user)(const double* q, double* u, double* du_dq) = nullptr;  // du_dq row-major p x p
+  void (*to_internal)(const double* u, double* q) = nullptr;
   void (*initial_guess)(const StartData&, double* q) = nullptr;
   // Optional (models with assumptions beyond the curve shape, gaudin_trials): which assumption the
   // data contradict, as one sentence, or "" when none is detected; prefixed to the message of a fit
   // that is not ok. Never changes a status.
   std::string (*diagnose)(const StartData&, const double* q) = nullptr;
   std::vector<double> lower, upper;  // internal bounds
+  std::vector<double> example;       // representative user parameters (kExample)
 };
+
+// Internal coordinates held constant for the FitOptions::fixed entries of one model.
+struct HeldParams {
+  std::vector<bool> held;        // per internal coordinate
+  std::vector<double> q;         // held value (internal), NaN where free
+  std::vector<double> user;      // fixed user values (reported exactly as given), NaN where free
+  std::uint32_t user_mask = 0;   // bit i: user parameter i fixed
+  int n_user = 0;                // user parameters fixed (subtracted from p)
+};
+// Resolves the entries of `fixed` naming ops.name: a set S of user parameters can be held when the
+// internal coordinates they depend on (non-zero columns of du/dq at the example parameters: the
+// parameterisations are structural, a zero is exact) are exactly |S| many; those coordinates are then
+// set from to_internal and checked to reproduce the values and to lie within the internal bounds.
+// Returns "" or why not (unknown parameter, duplicate, not a number, outside the range, coupled),
+// with *bad_index (if given) the offending entry of `fixed`.
+std::string hold_params(const ModelOps& ops, const std::vector<FixedParam>& fixed, HeldParams& out,
+                        std::size_t* bad_index = nullptr);
 
 // The whole fit of one model (fitting/fit.cpp): validation, windowing, multi-start, IRLS, checks,
 // covariance, metrics, predictive refit. curve_index selects the curve for single-curve models and

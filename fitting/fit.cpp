@@ -56,6 +56,16 @@ void set_poisson_weights(const ModelOps& ops, ResidualData& d, const std::vector
   }
 }
 
+// Least-squares weights 1/sigma_R per residual (1 for curves without sigma).
+void set_sigma_weights(ResidualData& d) {
+  d.weights.assign(d.n_residuals, 1.0);
+  std::size_t j = 0;
+  for (const PreparedCurve& pc : d.curves) {
+    for (std::size_t i = 0; i < pc.t_s.size(); ++i, ++j)
+      if (!pc.sigma_r.empty()) d.weights[j] = 1.0 / pc.sigma_r[i];
+  }
+}
+
 double poisson_deviance(const ModelOps& ops, const ResidualData& d, const std::vector<double>& q) {
   double dev = 0.0;
   auto term = [](double c, double mu) {
@@ -75,13 +85,22 @@ double poisson_deviance(const ModelOps& ops, const ResidualData& d, const std::v
   return 2.0 * dev;
 }
 
-std::vector<bool> at_bounds(const ModelOps& ops, const std::vector<double>& q) {
+// Parameters at a bound; parameters in `held` (user-fixed) never count as at a bound.
+std::vector<bool> at_bounds(const ModelOps& ops, const std::vector<double>& q, const std::vector<bool>& held) {
   std::vector<bool> f(q.size(), false);
   for (std::size_t i = 0; i < q.size(); ++i) {
+    if (i < held.size() && held[i]) continue;
     const double span = ops.upper[i] - ops.lower[i];
     f[i] = q[i] - ops.lower[i] <= kBoundTol * span || ops.upper[i] - q[i] <= kBoundTol * span;
   }
   return f;
+}
+
+// True when every parameter is in `a` or in `b`.
+bool all_held(const std::vector<bool>& a, const std::vector<bool>& b) {
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (!a[i] && !(i < b.size() && b[i])) return false;
+  return true;
 }
 
 bool kkt_at_bounds(const ModelOps& ops, BoundedProblem& prob, const std::vector<double>& x,
@@ -115,12 +134,12 @@ SolveOutcome solve_start(const ModelOps& ops, BoundedProblem& prob, const std::v
   SolveOutcome so = prob.solve(start, shortrun);
   if (so.converged || !so.finite || so.failed) return so;
   int used = so.iterations;
-  const std::vector<bool> held0 = at_bounds(ops, so.x);
+  const std::vector<bool> held0 = at_bounds(ops, so.x, prob.held());
   SolveOutcome best_probe;
   bool have_probe = false;
   std::vector<bool> best_held;
   auto probe = [&](const std::vector<double>& y, const std::vector<bool>& held) {
-    if (std::find(held.begin(), held.end(), false) == held.end()) return;  // nothing left free
+    if (all_held(held, prob.held())) return;  // nothing left free
     SolveOutcome p = prob.solve(y, ss, &held);
     used += p.iterations;
     if (!p.finite || p.failed || !p.converged) return;
@@ -132,7 +151,7 @@ SolveOutcome solve_start(const ModelOps& ops, BoundedProblem& prob, const std::v
   };
   if (std::find(held0.begin(), held0.end(), true) != held0.end()) probe(so.x, held0);
   for (std::size_t i = 0; i < so.x.size(); ++i) {
-    if (held0[i]) continue;
+    if (held0[i] || (i < prob.held().size() && prob.held()[i])) continue;
     const double moved = so.x[i] - std::clamp(start[i], ops.lower[i], ops.upper[i]);
     if (moved == 0.0) continue;
     std::vector<double> y = so.x;
@@ -152,18 +171,24 @@ SolveOutcome solve_start(const ModelOps& ops, BoundedProblem& prob, const std::v
 }
 
 // Multi-start least squares (+ IRLS for Poisson) and the checks that do not need the metrics.
-Core solve_core(const ModelOps& ops, ResidualData& d, const FitOptions& opt, const std::vector<double>* hint) {
+Core solve_core(const ModelOps& ops, ResidualData& d, const FitOptions& opt, const std::vector<double>* hint,
+                const HeldParams& hp) {
   Core out;
   const std::size_t P = static_cast<std::size_t>(ops.n_params);
   const bool poisson = d.poisson;
   d.poisson = false;
-  d.weights.assign(d.n_residuals, 1.0);
+  set_sigma_weights(d);
   BoundedProblem prob(ops.make_cost(&d), ops.lower, ops.upper);
+  prob.hold(hp.held);
   SolveSettings ss;
   ss.max_iterations = opt.max_iterations;
 
   auto inside = [&](std::vector<double> q) {
     for (std::size_t i = 0; i < P; ++i) {
+      if (hp.held[i]) {
+        q[i] = hp.q[i];
+        continue;
+      }
       const double span = ops.upper[i] - ops.lower[i];
       if (!std::isfinite(q[i])) q[i] = 0.5 * (ops.lower[i] + ops.upper[i]);
       q[i] = std::clamp(q[i], ops.lower[i] + kStartMargin * span, ops.upper[i] - kStartMargin * span);
@@ -259,15 +284,16 @@ Core solve_core(const ModelOps& ops, ResidualData& d, const FitOptions& opt, con
   Eigen::VectorXd r;
   Eigen::MatrixXd J;
   const double n = static_cast<double>(d.n_residuals);
+  const bool weighted = std::any_of(d.curves.begin(), d.curves.end(), [](const PreparedCurve& c) { return !c.sigma_r.empty(); });
+  const double p_free = static_cast<double>(P) - hp.n_user;
   auto assess = [&]() {
     if (!prob.evaluate(out.q, r, J)) return false;
-    out.fixed.assign(P, false);
-    for (std::size_t i = 0; i < P; ++i) {
-      const double span = ops.upper[i] - ops.lower[i];
-      out.fixed[i] = out.q[i] - ops.lower[i] <= kBoundTol * span || ops.upper[i] - out.q[i] <= kBoundTol * span;
-    }
-    const double scale = d.poisson ? 1.0 : r.squaredNorm() / std::max(1.0, n - static_cast<double>(P));
-    out.cov = covariance_from_jacobian(J, r, out.fixed, scale);
+    out.fixed = at_bounds(ops, out.q, hp.held);
+    std::vector<bool> not_free = out.fixed;
+    for (std::size_t i = 0; i < P; ++i) not_free[i] = not_free[i] || hp.held[i];
+    const bool absolute = d.poisson || (weighted && opt.absolute_sigma);
+    const double scale = absolute ? 1.0 : r.squaredNorm() / std::max(1.0, n - p_free);
+    out.cov = covariance_from_jacobian(J, r, not_free, scale);
     out.have_cov = true;
     return true;
   };
@@ -342,7 +368,113 @@ ResidualData make_data(std::vector<PreparedCurve> curves, std::vector<CurveInfo>
   return d;
 }
 
+std::string format_value(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
 }  // namespace
+
+std::string hold_params(const ModelOps& ops, const std::vector<FixedParam>& fixed, HeldParams& out,
+                        std::size_t* bad_index) {
+  const std::size_t P = static_cast<std::size_t>(ops.n_params);
+  out = HeldParams{};
+  out.held.assign(P, false);
+  out.q.assign(P, kNaN);
+  std::vector<double> u = ops.example;
+  std::vector<std::size_t> entry_of(P, fixed.size());  // user parameter -> entry of `fixed`
+  auto fail = [&](std::size_t k, const std::string& why) {
+    if (bad_index) *bad_index = k;
+    out = HeldParams{};
+    out.held.assign(P, false);
+    out.q.assign(P, kNaN);
+    return why;
+  };
+  std::string names;
+  for (const std::string& n : ops.param_names) names += (names.empty() ? "" : ", ") + n;
+  for (std::size_t k = 0; k < fixed.size(); ++k) {
+    const FixedParam& f = fixed[k];
+    if (f.model != ops.name) continue;
+    const auto it = std::find(ops.param_names.begin(), ops.param_names.end(), f.param);
+    if (it == ops.param_names.end())
+      return fail(k, "model " + ops.name + " has no parameter '" + f.param + "' (its parameters: " + names + ")");
+    const std::size_t i = static_cast<std::size_t>(it - ops.param_names.begin());
+    if (entry_of[i] != fixed.size()) return fail(k, ops.name + "." + f.param + " is fixed twice");
+    if (!std::isfinite(f.value)) return fail(k, "the value of " + ops.name + "." + f.param + " is not a finite number");
+    entry_of[i] = k;
+    u[i] = f.value;
+    out.user_mask |= 1u << i;
+    ++out.n_user;
+  }
+  if (out.n_user == 0) return "";
+  // Structure of du/dq at the example parameters.
+  std::vector<double> q0(P), u0(P), G(P * P);
+  ops.to_internal(ops.example.data(), q0.data());
+  ops.to_user(q0.data(), u0.data(), G.data());
+  std::vector<bool> cols(P, false);
+  std::size_t first = fixed.size();
+  for (std::size_t i = 0; i < P; ++i) {
+    if (entry_of[i] == fixed.size()) continue;
+    first = std::min(first, entry_of[i]);
+    for (std::size_t j = 0; j < P; ++j) cols[j] = cols[j] || G[i * P + j] != 0.0;
+  }
+  const int n_cols = static_cast<int>(std::count(cols.begin(), cols.end(), true));
+  if (n_cols != out.n_user) {
+    std::string partners;
+    for (std::size_t i = 0; i < P; ++i) {
+      if (entry_of[i] != fixed.size()) continue;
+      bool shares = false;
+      for (std::size_t j = 0; j < P; ++j) shares = shares || (cols[j] && G[i * P + j] != 0.0);
+      if (shares) partners += (partners.empty() ? "" : ", ") + ops.param_names[i];
+    }
+    return fail(first, "the parameterisation of " + ops.name + " couples the fixed parameter(s) with " + partners +
+                           ": fix them together");
+  }
+  std::vector<double> q(P);
+  ops.to_internal(u.data(), q.data());
+  for (std::size_t j = 0; j < P; ++j) {
+    if (!cols[j]) continue;
+    if (!(std::isfinite(q[j]) && q[j] >= ops.lower[j] && q[j] <= ops.upper[j])) {
+      // Report the user range of a parameter that depends on this coordinate alone.
+      std::string range;
+      for (std::size_t i = 0; i < P; ++i) {
+        if (entry_of[i] == fixed.size() || G[i * P + j] == 0.0) continue;
+        bool alone = true;
+        for (std::size_t m = 0; m < P; ++m) alone = alone && (m == j || G[i * P + m] == 0.0);
+        if (!alone) continue;
+        std::vector<double> qa = q0, qb = q0, ua(P), ub(P), g(P * P);
+        qa[j] = ops.lower[j];
+        qb[j] = ops.upper[j];
+        ops.to_user(qa.data(), ua.data(), g.data());
+        ops.to_user(qb.data(), ub.data(), g.data());
+        range = " [" + format_value(std::min(ua[i], ub[i])) + ", " + format_value(std::max(ua[i], ub[i])) + "]";
+        return fail(entry_of[i], "value " + format_value(u[i]) + " of " + ops.name + "." + ops.param_names[i] +
+                                     " is outside the model's range" + range);
+      }
+      return fail(first, "the fixed values of " + ops.name + " lie outside the model's range");
+    }
+  }
+  std::vector<double> qh = q0, uh(P), g(P * P);
+  for (std::size_t j = 0; j < P; ++j)
+    if (cols[j]) qh[j] = q[j];
+  ops.to_user(qh.data(), uh.data(), g.data());
+  for (std::size_t i = 0; i < P; ++i) {
+    if (entry_of[i] == fixed.size()) continue;
+    if (!(std::abs(uh[i] - u[i]) <= 1e-9 * std::max(1.0, std::abs(u[i]))))
+      return fail(entry_of[i], "value " + format_value(u[i]) + " of " + ops.name + "." + ops.param_names[i] +
+                                   " cannot be represented by the model's parameterisation");
+  }
+  for (std::size_t j = 0; j < P; ++j) {
+    out.held[j] = cols[j];
+    if (cols[j]) out.q[j] = q[j];
+  }
+  out.user.assign(P, kNaN);
+  for (std::size_t i = 0; i < P; ++i)
+    if (entry_of[i] != fixed.size()) out.user[i] = u[i];
+  return "";
+}
 
 FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index, const FitOptions& opt) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -364,6 +496,10 @@ FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index,
   };
   const bool poisson = opt.error_model == ErrorModel::poisson_increments;
   const std::size_t min_points = std::max<std::size_t>(P + 2, 8);
+  HeldParams hp;
+  if (const std::string why = hold_params(ops, opt.fixed, hp); !why.empty()) return finish(FitStatus::bad_input, why);
+  res.fixed_mask = hp.user_mask;
+  res.n_params = ops.n_params - hp.n_user;
 
   std::vector<const Curve*> selected;
   std::vector<CurveInfo> info;
@@ -413,6 +549,7 @@ FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index,
       pc.t_s.resize(e);
       pc.r.resize(e);
       if (!pc.count.empty()) pc.count.resize(e);
+      if (!pc.sigma_r.empty()) pc.sigma_r.resize(e);
       if (e < min_points)
         return finish(FitStatus::too_few_points, "curve '" + c->label + "': validity window of " + ops.name +
                                                      " holds " + std::to_string(e) + " sample(s), need " +
@@ -421,8 +558,14 @@ FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index,
     prepared.push_back(std::move(pc));
   }
 
+  const std::size_t n_sigma = static_cast<std::size_t>(
+      std::count_if(prepared.begin(), prepared.end(), [](const PreparedCurve& c) { return !c.sigma_r.empty(); }));
+  if (n_sigma != 0 && n_sigma != prepared.size())
+    return finish(FitStatus::bad_input, "some curves of this joint fit have sigma and others not: chi^2 would mix "
+                                        "weighted and unweighted residuals");
+  res.weighted = n_sigma != 0;
   ResidualData data = make_data(prepared, info, poisson);
-  Core core = solve_core(ops, data, opt, nullptr);
+  Core core = solve_core(ops, data, opt, nullptr, hp);
   res.iterations = core.iterations;
   res.n_starts = core.n_starts;
   res.n_starts_best = core.n_best;
@@ -433,11 +576,14 @@ FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index,
   std::vector<double> G(P * P);
   ops.to_user(core.q.data(), res.params.data(), G.data());
   for (std::size_t i = 0; i < P; ++i)
+    if (res.fixed_mask >> i & 1u) res.params[i] = hp.user[i];  // as given, not through exp(log(v))
+  for (std::size_t i = 0; i < P; ++i)
     if (core.fixed.size() == P && core.fixed[i]) res.bound_mask |= (1u << i);
-  res.cond_j = core.have_cov ? core.cov.cond_scaled : kNaN;
+  const bool none_free = res.n_params == 0;
+  res.cond_j = core.have_cov && !none_free ? core.cov.cond_scaled : kNaN;
   const bool ambiguous = core.have_cov && (core.cov.rank_deficient || core.cov.cond_scaled >= kCondAmbiguous ||
                                            core.cov.max_abs_corr >= kCorrAmbiguous);
-  if (core.have_cov && !ambiguous) {
+  if (core.have_cov && !ambiguous && !none_free) {
     Eigen::MatrixXd cq = core.cov.cov;
     for (std::size_t i = 0; i < P; ++i)
       for (std::size_t k = 0; k < P; ++k)
@@ -447,7 +593,7 @@ FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index,
         G.data(), static_cast<Eigen::Index>(P), static_cast<Eigen::Index>(P));
     const Eigen::MatrixXd cu = Gm * cq * Gm.transpose();
     for (std::size_t i = 0; i < P; ++i) {
-      if (core.fixed[i]) continue;
+      if (core.fixed[i] || (res.fixed_mask >> i & 1u)) continue;
       res.std_errors[i] = std::sqrt(std::max(0.0, cu(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i))));
     }
     for (std::size_t i = 0; i < P; ++i)
@@ -456,17 +602,19 @@ FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index,
             res.std_errors[k] > 0)
           res.correlation[i * P + k] =
               cu(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) / (res.std_errors[i] * res.std_errors[k]);
-    res.se_method = poisson ? "poisson_fisher" : "ols_wald";
+    res.se_method = poisson ? "poisson_fisher" : !res.weighted ? "ols_wald" : opt.absolute_sigma ? "wls_absolute" : "wls_wald";
   }
 
   // Metrics on R over the fitted points.
-  double sse = 0.0, maxe = 0.0, sum_r = 0.0, num = 0.0, den = 0.0;
+  double sse = 0.0, chi2 = 0.0, maxe = 0.0, sum_r = 0.0, num = 0.0, den = 0.0;
   std::size_t npts = 0;
   for (std::size_t c = 0; c < prepared.size(); ++c) {
     double prev_e = kNaN;
     for (std::size_t i = 0; i < prepared[c].t_s.size(); ++i) {
       const double e = ops.predict(core.q.data(), prepared[c].t_s[i], info[c]) - prepared[c].r[i];
       sse += e * e;
+      const double z = prepared[c].sigma_r.empty() ? e : e / prepared[c].sigma_r[i];
+      chi2 += z * z;
       maxe = std::max(maxe, std::abs(e));
       sum_r += prepared[c].r[i];
       den += e * e;
@@ -481,18 +629,21 @@ FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index,
     for (double v : pc.r) sst += (v - sum_r / N) * (v - sum_r / N);
   res.n_points = static_cast<int>(npts);
   res.sse = sse;
+  res.chi2 = chi2;
   res.rmse = std::sqrt(sse / N);
   res.max_abs_err = maxe;
   res.r2 = sst > 0 ? 1.0 - sse / sst : kNaN;
   res.lag1_autocorr = den > 0 ? num / den : kNaN;
-  const double p = static_cast<double>(P);
-  if (poisson) {
-    res.aic = core.deviance + 2.0 * p;
+  const double p = static_cast<double>(res.n_params);
+  if (poisson || (res.weighted && opt.absolute_sigma)) {
+    // -2 ln L up to a parameter-free constant: the deviance, or chi^2 with known sigmas.
+    const double m2ll = poisson ? core.deviance : chi2;
+    res.aic = m2ll + 2.0 * p;
     res.aicc = res.aic + 2.0 * p * (p + 1.0) / (N - p - 1.0);
-    res.bic = core.deviance + p * std::log(N);
+    res.bic = m2ll + p * std::log(N);
   } else {
     const double k = p + 1.0;
-    const double ll = N * std::log(std::max(sse / N, 1e-30));
+    const double ll = N * std::log(std::max(chi2 / N, 1e-30));
     res.aic = ll + 2.0 * k;
     res.aicc = res.aic + 2.0 * k * (k + 1.0) / (N - k - 1.0);
     res.bic = ll + k * std::log(N);
@@ -537,6 +688,7 @@ FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index,
       h.t_s.resize(e);
       h.r.resize(e);
       if (!h.count.empty()) h.count.resize(e);
+      if (!h.sigma_r.empty()) h.sigma_r.resize(e);
       enough = enough && e >= min_points && e < pc.t_s.size();
       half.push_back(std::move(h));
     }
@@ -547,7 +699,7 @@ FitResult run_fit(const ModelOps& ops, const FitTarget& target, int curve_index,
       // is tried only if that solve fails.
       ho.n_starts = std::min(opt.n_starts, 2);
       ho.n_agree_stop = 1;
-      Core hc = solve_core(ops, hd, ho, &core.q);
+      Core hc = solve_core(ops, hd, ho, &core.q, hp);
       res.iterations += hc.iterations;
       if (hc.q.size() == P && (hc.status == FitStatus::ok || hc.status == FitStatus::not_converged)) {
         double s2 = 0.0;

@@ -79,6 +79,8 @@ struct OpsFor {
     o.make_cost = &make_cost;
     o.predict = &predict;
     o.to_user = &to_user;
+    o.to_internal = &M::to_internal;
+    o.example.assign(M::kExample.begin(), M::kExample.end());
     o.initial_guess = &M::initial_guess;
     if constexpr (requires(const StartData& sd, const double* q) { M::diagnose(sd, q); }) o.diagnose = &M::diagnose;
     const auto lo = M::lower(), hi = M::upper();
@@ -86,9 +88,16 @@ struct OpsFor {
     o.upper.assign(hi.begin(), hi.end());
     return o;
   }
-  static FitResult fit(const FitTarget& target, int curve_index, const FitOptions& opt) {
+  static const ModelOps& the_ops() {
     static const ModelOps kOps = ops();
-    return run_fit(kOps, target, curve_index, opt);
+    return kOps;
+  }
+  static FitResult fit(const FitTarget& target, int curve_index, const FitOptions& opt) {
+    return run_fit(the_ops(), target, curve_index, opt);
+  }
+  static std::string check_fixed(const std::vector<FixedParam>& fixed, std::size_t* bad_index) {
+    HeldParams h;
+    return hold_params(the_ops(), fixed, h, bad_index);
   }
 };
 

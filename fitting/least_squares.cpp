@@ -40,9 +40,23 @@ SolveOutcome BoundedProblem::solve(const std::vector<double>& start, const Solve
   o.gradient_tolerance = s.gradient_tolerance;
   o.num_threads = 1;
   std::vector<int> constant;
-  if (fixed)
-    for (std::size_t i = 0; i < fixed->size(); ++i)
-      if ((*fixed)[i]) constant.push_back(static_cast<int>(i));
+  for (std::size_t i = 0; i < x_.size(); ++i)
+    if ((fixed && i < fixed->size() && (*fixed)[i]) || (i < always_.size() && always_[i]))
+      constant.push_back(static_cast<int>(i));
+  if (!x_.empty() && constant.size() == x_.size()) {  // nothing free: evaluate at the start
+    SolveOutcome out;
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    const std::vector<double> x0 = x_;
+    const bool ok = evaluate(x0, r, J);
+    out.x = x_;
+    out.cost = ok ? 0.5 * r.squaredNorm() : std::numeric_limits<double>::quiet_NaN();
+    out.finite = ok && std::isfinite(out.cost);
+    out.converged = out.finite;
+    out.failed = !ok;
+    out.termination = ok ? "CONVERGENCE: every parameter held, evaluated only" : "FAILURE: evaluation failed";
+    return out;
+  }
   const bool subset = !constant.empty() && constant.size() < x_.size();
   if (subset) problem_->SetManifold(x_.data(), new ceres::SubsetManifold(static_cast<int>(x_.size()), constant));
   ceres::Solver::Summary sum;

@@ -45,9 +45,13 @@ class BoundedProblem {
 
   // Starts are clamped into the box first (Ceres would project them silently: pitfall 6). With
   // `fixed`, those parameters are held constant (SubsetManifold) for this solve only: used to polish
-  // the free parameters once others sit on a bound.
+  // the free parameters once others sit on a bound. Parameters set by hold() are held in every solve
+  // at their start value; when nothing is free the solve only evaluates (CONVERGENCE, 0 iterations).
   SolveOutcome solve(const std::vector<double>& start, const SolveSettings& s,
                      const std::vector<bool>* fixed = nullptr);
+  // Parameters held in every later solve (user-fixed parameters); empty = none.
+  void hold(std::vector<bool> always) { always_ = std::move(always); }
+  const std::vector<bool>& held() const { return always_; }
   // Residuals r and Jacobian J at x; false when evaluation fails or anything is non-finite (the
   // guard that keeps non-finite Jacobians away from any SVD: pitfall 3).
   bool evaluate(const std::vector<double>& x, Eigen::VectorXd& r, Eigen::MatrixXd& J);
@@ -58,6 +62,7 @@ class BoundedProblem {
  private:
   std::unique_ptr<ceres::Problem> problem_;
   std::vector<double> x_, lo_, hi_;
+  std::vector<bool> always_;
 };
 
 // Covariance of the free parameters from J (own SVD, column-scaled), conditional on the fixed ones.

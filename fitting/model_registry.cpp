@@ -49,6 +49,7 @@ ModelInfo row() {
   m.predict_internal = &Ops::predict;
   m.gradient_internal = &Ops::gradient;
   m.fit = &Ops::fit;
+  m.check_fixed = &Ops::check_fixed;
   return m;
 }
 
@@ -85,10 +86,32 @@ double predict(const ModelInfo& m, const std::vector<double>& user_params, doubl
   return m.predict_internal(q.data(), t_s, info);
 }
 
+std::string check_fixed_params(const std::vector<FixedParam>& fixed, const std::vector<std::string>& names,
+                               std::size_t* bad_index) {
+  for (std::size_t k = 0; k < fixed.size(); ++k) {
+    auto fail = [&](std::string why) {
+      if (bad_index) *bad_index = k;
+      return why;
+    };
+    const ModelInfo* m = nullptr;
+    for (const ModelInfo& r : registry())
+      if (r.name == fixed[k].model) m = &r;
+    if (!m) return fail("unknown model '" + fixed[k].model + "'; valid models: " + model_names());
+    if (std::find(names.begin(), names.end(), m->name) == names.end())
+      return fail("model " + m->name + " is not among the models fitted");
+  }
+  for (const std::string& n : names) {
+    const std::string why = find_model(n).check_fixed(fixed, bad_index);
+    if (!why.empty()) return why;
+  }
+  return "";
+}
+
 std::vector<FitResult> fit_models(const FitTarget& target, const std::vector<std::string>& names,
                                   const FitOptions& options) {
   std::vector<const ModelInfo*> models;
   for (const std::string& n : names) models.push_back(&find_model(n));
+  if (const std::string why = check_fixed_params(options.fixed, names); !why.empty()) throw std::invalid_argument(why);
   std::vector<FitResult> out;
   for (const ModelInfo* m : models) {
     if (m->joint) {
@@ -119,7 +142,8 @@ std::vector<FitResult> fit_remaining_curves(const std::vector<double>& t_s,
                                             const std::vector<std::vector<double>>& remaining_by_class,
                                             const std::vector<std::string>& class_labels,
                                             const std::vector<std::string>& names, const FitOptions& options,
-                                            const std::vector<double>& diameters_m, std::optional<DeckGeometry> deck) {
+                                            const std::vector<double>& diameters_m, std::optional<DeckGeometry> deck,
+                                            const std::vector<std::vector<double>>& sigma_by_class) {
   FitTarget target;
   target.deck = deck;
   bool all_mass = remaining_by_class.size() >= 2;
@@ -127,6 +151,7 @@ std::vector<FitResult> fit_remaining_curves(const std::vector<double>& t_s,
     Curve cv = curve_from_remaining(t_s, remaining_by_class[c],
                                     c < class_labels.size() ? class_labels[c] : "class " + std::to_string(c));
     if (c < diameters_m.size()) cv.diameter_m = diameters_m[c];
+    if (c < sigma_by_class.size()) cv.sigma = sigma_by_class[c];
     all_mass = all_mass && !looks_like_fraction(cv.remaining) && cv.remaining.size() == t_s.size() &&
                !cv.remaining.empty() && std::isfinite(cv.remaining.front()) && cv.remaining.front() >= 0;
     target.curves.push_back(std::move(cv));

@@ -32,6 +32,9 @@ struct ModelInfo {
   // R and dR/dq by automatic differentiation (the same code path the fits use).
   void (*gradient_internal)(const double* q, double t_s, const CurveInfo&, double* value, double* grad) = nullptr;
   FitResult (*fit)(const FitTarget&, int curve_index, const FitOptions&) = nullptr;
+  // "" when the FitOptions::fixed entries naming this model can be held (fitting/engine.h
+  // hold_params), else why not, with *bad_index the offending entry.
+  std::string (*check_fixed)(const std::vector<FixedParam>& fixed, std::size_t* bad_index) = nullptr;
 };
 
 // All registered models, in registry order.
@@ -55,18 +58,28 @@ double predict(const ModelInfo& m, const std::vector<double>& user_params, doubl
 std::vector<FitResult> fit_models(const FitTarget& target, const std::vector<std::string>& model_names,
                                   const FitOptions& options = {});
 
+// Checks FitOptions::fixed against the models to be fitted: every entry names one of model_names and
+// one of its parameters, with a finite value inside the model's range, holdable (hold_params). Returns
+// "" or the reason for the first bad entry (its index in *bad_index). fit_models throws
+// std::invalid_argument with that reason before fitting anything.
+std::string check_fixed_params(const std::vector<FixedParam>& fixed, const std::vector<std::string>& model_names,
+                               std::size_t* bad_index = nullptr);
+
 // For `sievebench fit-csv`: per-class curves on a common time base. remaining_by_class[c][i] is the
 // amount of class c on the deck at t_s[i], as mass or fraction (each column is normalised to its first
 // sample, so both work). When every column is a mass (looks_like_fraction false) and there are >= 2
 // classes, the whole undersize (by mass, combine_by_mass) is appended as the last curve, labelled
-// "undersize". diameters_m (optional, one per class) and deck enable joint models.
+// "undersize". diameters_m (optional, one per class) and deck enable joint models. sigma_by_class
+// (optional; an empty entry = that class unweighted) is Curve::sigma per class in the unit of its
+// column; the undersize gets sqrt(sum sigma^2) when every class has one.
 std::vector<FitResult> fit_remaining_curves(const std::vector<double>& t_s,
                                             const std::vector<std::vector<double>>& remaining_by_class,
                                             const std::vector<std::string>& class_labels,
                                             const std::vector<std::string>& model_names,
                                             const FitOptions& options = {},
                                             const std::vector<double>& diameters_m = {},
-                                            std::optional<DeckGeometry> deck = std::nullopt);
+                                            std::optional<DeckGeometry> deck = std::nullopt,
+                                            const std::vector<std::vector<double>>& sigma_by_class = {});
 
 // Quiets glog (used inside Ceres): minloglevel FATAL-only, stderr instead of log files. Call once at
 // program start, before any fit; later calls are no-ops.
