@@ -89,7 +89,9 @@ std::vector<Interval> wald_intervals(const fitting::FitResult& f, double level) 
   std::vector<Interval> out(f.params.size(), Interval{kNaN, kNaN});
   const int dof = f.n_points - f.n_params;
   if (dof < 1) return out;
-  const double t = student_t_quantile(0.5 * (1.0 + level), dof);
+  // Known (absolute) sigmas: the pivot is normal; otherwise Student's t with N - p dof.
+  const double t = f.se_method == "wls_absolute" ? normal_quantile(0.5 * (1.0 + level))
+                                                 : student_t_quantile(0.5 * (1.0 + level), dof);
   for (std::size_t i = 0; i < f.params.size() && i < f.std_errors.size(); ++i) {
     if (!std::isfinite(f.params[i]) || !std::isfinite(f.std_errors[i])) continue;
     out[i] = {f.params[i] - t * f.std_errors[i], f.params[i] + t * f.std_errors[i]};
@@ -99,8 +101,10 @@ std::vector<Interval> wald_intervals(const fitting::FitResult& f, double level) 
 
 ChiSquare chi_square(const fitting::FitResult& f) {
   const int dof = f.n_points - f.n_params;
-  if (!std::isfinite(f.sse) || dof < 1) return {std::isfinite(f.sse) ? f.sse : kNaN, kNaN, dof};
-  return {f.sse, f.sse / dof, dof};
+  // Fits read back from a database carry no chi2: they are unweighted, chi2 = SSE.
+  const double chi2 = std::isfinite(f.chi2) ? f.chi2 : f.sse;
+  if (!std::isfinite(chi2) || dof < 1) return {std::isfinite(chi2) ? chi2 : kNaN, kNaN, dof};
+  return {chi2, chi2 / dof, dof};
 }
 
 std::vector<ReportRank> rank_for_report(const std::vector<fitting::FitResult>& fits) {

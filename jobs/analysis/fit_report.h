@@ -20,7 +20,8 @@ double student_t_quantile(double p, double nu);
 double normal_quantile(double p);
 
 // Wald interval of each parameter: params[i] -/+ t_{(1+level)/2, N-p} std_errors[i] (dof = n_points -
-// n_params; NaN where the SE is NaN or dof < 1). Local (linearised) intervals: their coverage holds
+// n_params; NaN where the SE is NaN or dof < 1); the normal quantile instead of t for se_method
+// "wls_absolute" (sigmas known). Local (linearised) intervals: their coverage holds
 // for small, independent, equal-variance noise (tested in simulation); for DEM curves they are too
 // narrow like the SEs (fitting/fit_result.h).
 struct Interval {
@@ -28,8 +29,8 @@ struct Interval {
 };
 std::vector<Interval> wald_intervals(const fitting::FitResult& fit, double level = 0.95);
 
-// lmfit's convention without measurement uncertainties: chi2 = sum of squared residuals (SSE, unit
-// weights), reduced_chi2 = chi2 / (N - p); NaN when not fitted or N <= p.
+// lmfit's convention: chi2 = FitResult::chi2 (sum of (residual/sigma)^2 for weighted fits, the SSE
+// otherwise), reduced_chi2 = chi2 / (N - p); NaN when not fitted or N <= p.
 struct ChiSquare {
   double chi2, reduced_chi2;
   int dof;

@@ -300,15 +300,21 @@ Chart residual_chart(const ResidualChartInput& in) {
     }
     panels.push_back(&p);
   }
+  const bool bars = std::any_of(panels.begin(), panels.end(), [](const ResidualPanel* p) { return !p->sigma_fraction.empty(); });
+  if (bars) c.data.columns.push_back("sigma_fraction");
   for (const ResidualPanel* p : panels) {
     const std::string scope = std::to_string(p->scope);
     for (std::size_t i = 0; i < p->t_s.size(); ++i) {
-      c.data.add_row({scope, p->label, "data", "", "", csv_number(p->t_s[i]), csv_number(p->remaining_fraction[i])});
+      std::vector<std::string> row{scope, p->label, "data", "", "", csv_number(p->t_s[i]), csv_number(p->remaining_fraction[i])};
+      if (bars) row.push_back(i < p->sigma_fraction.size() ? csv_number(p->sigma_fraction[i]) : "");
+      c.data.add_row(std::move(row));
     }
     for (const ModelCurve& m : p->models) {
       for (std::size_t i = 0; i < m.t_s.size(); ++i) {
-        c.data.add_row(
-            {scope, p->label, "model", m.model, m.status, csv_number(m.t_s[i]), csv_number(m.remaining_fraction[i])});
+        std::vector<std::string> row{scope, p->label, "model", m.model, m.status, csv_number(m.t_s[i]),
+                                     csv_number(m.remaining_fraction[i])};
+        if (bars) row.emplace_back();
+        c.data.add_row(std::move(row));
       }
     }
   }
@@ -348,7 +354,9 @@ Chart residual_chart(const ResidualChartInput& in) {
       << "set grid\n"
       << (shared_key ? "unset key\n" : "set key top right font ',9' samplen 3 spacing 0.9 box opaque\n")
       << "plot " << data_file(c) << " using 't_s':" << filtered(in_scope + " && " + eq("series", "data"), "remaining_fraction")
-      << " with points pt 7 ps 0.6 lc rgb '" << kDataColor << "' title " << gnuplot_string(in.data_title);
+      << (panel->sigma_fraction.empty() ? std::string(" with points") : std::string(":'sigma_fraction' with yerrorbars"))
+      << " pt 7 ps 0.6 lc rgb '" << kDataColor << "' title "
+      << gnuplot_string(in.data_title + (panel->sigma_fraction.empty() ? "" : " ± 1σ"));
     for (const ModelCurve& m : panel->models) {
       p << ", \\\n     '' using 't_s':"
         << filtered(in_scope + " && " + eq("series", "model") + " && " + eq("model", m.model), "remaining_fraction")

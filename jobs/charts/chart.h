@@ -106,6 +106,7 @@ struct ResidualPanel {
   int scope = -1;     // size class index, or -1 for the whole undersize (fits.scope)
   std::string label;  // e.g. "class 0 fines, d = 3 mm"
   std::vector<double> t_s, remaining_fraction;  // the run's stored samples
+  std::vector<double> sigma_fraction;  // optional 1-sigma of each sample (error bars, CSV column sigma_fraction)
   std::vector<ModelCurve> models;
 };
 

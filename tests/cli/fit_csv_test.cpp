@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -15,6 +16,9 @@
 #include <algorithm>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -346,6 +350,266 @@ TEST_F(FitCsvTest, ChartOfTheMeasuredCurvesWithEveryFit) {
   EXPECT_NE(gp.find("title 'measured'"), std::string::npos);
   EXPECT_NE(gp.find("weibull: best, ΔAICc 0"), std::string::npos);  // the generating model wins
   EXPECT_EQ(run("fit-csv " + csv + " --chart " + dir_ + "/c2 --size 12x9").exit_code, 1);  // size out of range
+}
+
+// ---- Measurement uncertainties (--sigma-column) and held parameters (--fix) -------------------------
+
+// Two mass classes (20 g, 30 g) following one Weibull R = exp(-(t/2)^0.6), 121 samples on [0, 10] s,
+// heteroscedastic noise sd_R(t) = 0.002 + 0.008 t/10 on R drawn with the listed sigma itself (factor
+// `noise_factor` on it), the sigma columns in grams-of-the-class units (sd_R x W0).
+std::string weighted_csv(double noise_factor = 1.0) {
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> z(0.0, 1.0);
+  std::ostringstream s;
+  s.precision(12);
+  s << "t_s,fines,near,sd_fines,sd_near\n";
+  for (int i = 0; i <= 120; ++i) {
+    const double t = i / 12.0, r = std::exp(-std::pow(t / 2.0, 0.6)), sd = 0.002 + 0.008 * t / 10.0;
+    const double e1 = i ? noise_factor * sd * z(rng) : 0.0, e2 = i ? noise_factor * sd * z(rng) : 0.0;
+    s << t << "," << 0.02 * std::max(0.0, r + e1) << "," << 0.03 * std::max(0.0, r + e2) << "," << 0.02 * sd << ","
+      << 0.03 * sd << "\n";
+  }
+  return s.str();
+}
+
+TEST_F(FitCsvTest, SigmaColumnsWeightTheFitsAndTheReportSaysSo) {
+  const std::string csv = write("w.csv", weighted_csv());
+  const std::string sig = " --sigma-column fines=sd_fines --sigma-column near=sd_near";
+  Result r = run("fit-csv " + csv + sig + " --models weibull,first_order --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("covariance"), "scaled by the reduced chi2 (lmfit default)");
+  std::map<std::string, std::string> weights;
+  for (const auto& f : j.at("fits")) {
+    const std::string curve = f.at("curve");
+    if (f.at("model") == "weibull") {
+      weights[curve] = f.at("weights");
+      EXPECT_EQ(f.at("se_method"), "wls_wald") << curve;
+      EXPECT_EQ(f.at("status"), "ok") << f.dump();
+      // The sigmas are the true noise sd: chi2/dof ~ 1 +/- sqrt(2/119) = 0.13; [0.6, 1.5] is beyond
+      // 3 sd either side, and a chi2 on unscaled R (~1e-5) or on sigma in mass units fails it by
+      // orders of magnitude. The undersize combines the class sigmas (sqrt of sum of squares, true
+      // for independent class errors), so it calibrates too.
+      EXPECT_GT(f.at("reduced_chi2").get<double>(), 0.6) << curve;
+      EXPECT_LT(f.at("reduced_chi2").get<double>(), 1.5) << curve;
+      EXPECT_EQ(f.at("dof").get<int>(), f.at("n_points").get<int>() - 2);
+      EXPECT_EQ(f.at("fixed"), nlohmann::json::array());
+    }
+  }
+  EXPECT_EQ(weights["fines"], "sigma column sd_fines");
+  EXPECT_EQ(weights["near"], "sigma column sd_near");
+  EXPECT_EQ(weights["undersize"], "sqrt(sum of squares) of the class sigma columns");
+  EXPECT_EQ(weights.size(), 3u);        // sigma columns are not fitted as classes
+  EXPECT_EQ(j.at("fits").size(), 6u);  // 2 models x (fines, near, undersize)
+
+  r = run("fit-csv " + csv + sig + " --absolute-sigma --models weibull --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("covariance"), "absolute sigma: (J^T W J)^-1, normal quantile");
+  for (const auto& f : j.at("fits")) EXPECT_EQ(f.at("se_method"), "wls_absolute");
+
+  // One class, plain COLUMN; only the named class is weighted.
+  const std::string one = write("one.csv", "t_s,fines,sd\n0,1,0.01\n1,0.7,0.01\n2,0.5,0.01\n3,0.36,0.01\n4,0.25,0.01\n"
+                                           "5,0.18,0.01\n6,0.13,0.01\n7,0.09,0.01\n8,0.07,0.01\n");
+  r = run("fit-csv " + one + " --sigma-column sd --models first_order --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out).at("fits")[0].at("weights"), "sigma column sd");
+  r = run("fit-csv " + csv + " --sigma-column fines=sd_fines --models first_order --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  for (const auto& f : j.at("fits")) {
+    // The unnamed sigma column is then a class column of its own (header names decide).
+    if (f.at("curve") == "near") {
+      EXPECT_EQ(f.at("weights"), "none");
+    } else if (f.at("curve") == "fines") {
+      EXPECT_EQ(f.at("weights"), "sigma column sd_fines");
+    }
+  }
+
+  // Table and CSV: a weights column only when sigmas are given.
+  r = run("fit-csv " + csv + sig + " --models first_order --format csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("curve,model,status,weights,rank,", 0), 0u) << r.out.substr(0, 80);
+  r = run("fit-csv " + csv + sig + " --models first_order");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("weighted fits: chi2 = sum of ((R_model - R)/sigma_R)^2"), std::string::npos) << r.out;
+
+  // The chart draws error bars: sigma / W0 per sample (t = 0: 0.02 * 0.002 / 0.02 = 0.002).
+  r = run("fit-csv " + csv + sig + " --models weibull --chart " + dir_ + "/charts");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string data = slurp(dir_ + "/charts/fit_w.csv");
+  EXPECT_EQ(data.rfind("scope,curve,series,model,fit_status,t_s,remaining_fraction,sigma_fraction\n", 0), 0u)
+      << data.substr(0, 100);
+  const std::string first = "0,column fines,data,,,0,1,";
+  const std::size_t at = data.find(first);
+  ASSERT_NE(at, std::string::npos) << data.substr(0, 300);
+  EXPECT_NEAR(std::stod(data.substr(at + first.size())), 0.002, 1e-12);  // rounding of the CSV text only
+  EXPECT_NE(slurp(dir_ + "/charts/fit_w.gp").find(":'sigma_fraction' with yerrorbars"), std::string::npos);
+}
+
+// Coverage in simulation of the 95 % Wald intervals with known, unequal sigmas, for both covariance
+// conventions: 400 curves R = exp(-(t/3)^0.7) (weibull at its example parameters), 41 samples on
+// [0, 10] s, noise sd = f sigma_i with sigma_i = 0.002 + 0.006 t/10 listed in a sigma column per curve.
+//  * default (scaled by the reduced chi^2, t quantile, dof 39), data with f = 1.5: the scale of the
+//    sigmas is estimated, so the intervals cover although every sigma is 1.5x too small;
+//  * --absolute-sigma (normal quantile), data with f = 1: covers;
+//  * --absolute-sigma on the f = 1.5 data: the intervals are 1.5x too narrow and must under-cover
+//    (expected P(|Z| < 1.96/1.5) = 0.81): the documented reason to prefer the default.
+// With 400 curves the binomial sd of a 0.95 coverage is 0.011: [0.92, 0.98] is -2.8 / +2.8 sd, and
+// the under-coverage check (< 0.88) sits 6 sd above 0.81 and 6 sd below 0.95. Fixed seeds.
+TEST_F(FitCsvTest, WeightedIntervalsCoverInSimulationForBothConventions) {
+  const int n_curves = 400;
+  auto make = [&](double f, const std::string& name) {
+    std::mt19937_64 rng(f == 1.0 ? 5150 : 5151);
+    std::normal_distribution<double> z(0.0, 1.0);
+    std::ostringstream s;
+    s.precision(12);
+    s << "t_s";
+    for (int c = 0; c < n_curves; ++c) s << ",c" << c;
+    for (int c = 0; c < n_curves; ++c) s << ",s" << c;
+    s << "\n";
+    for (int i = 0; i <= 40; ++i) {
+      const double t = 0.25 * i, sd = 0.002 + 0.006 * t / 10.0;
+      s << t;
+      for (int c = 0; c < n_curves; ++c) s << "," << std::exp(-std::pow(t / 3.0, 0.7)) + (i ? f * sd * z(rng) : 0.0);
+      for (int c = 0; c < n_curves; ++c) s << "," << sd;
+      s << "\n";
+    }
+    return write(name, s.str());
+  };
+  std::string flags;
+  for (int c = 0; c < n_curves; ++c) flags += " --sigma-column c" + std::to_string(c) + "=s" + std::to_string(c);
+  auto coverage = [&](const std::string& csv, const std::string& extra, const std::string& what) {
+    const Result r = run("fit-csv " + csv + flags + extra + " --models weibull --format json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    std::map<std::string, int> hit;
+    int usable = 0;
+    for (const auto& f : j.at("fits")) {
+      if (f.at("status") != "ok") continue;
+      ++usable;
+      const auto& ci = f.at("ci95");
+      hit["tau_s"] += ci.at("tau_s")[0].get<double>() <= 3.0 && 3.0 <= ci.at("tau_s")[1].get<double>();
+      hit["n"] += ci.at("n")[0].get<double>() <= 0.7 && 0.7 <= ci.at("n")[1].get<double>();
+    }
+    EXPECT_GE(usable, n_curves * 98 / 100) << what;
+    std::map<std::string, double> cov;
+    for (const auto& [p, h] : hit) {
+      cov[p] = static_cast<double>(h) / usable;
+      std::printf("[coverage %s] %s %.3f (%d usable)\n", what.c_str(), p.c_str(), cov[p], usable);
+    }
+    return cov;
+  };
+  const std::string scaled_data = make(1.5, "sig15.csv"), exact_data = make(1.0, "sig10.csv");
+  for (const auto& [p, c] : coverage(scaled_data, "", "scaled, sigma 1.5x too small")) {
+    EXPECT_GE(c, 0.92) << p;
+    EXPECT_LE(c, 0.98) << p;
+  }
+  for (const auto& [p, c] : coverage(exact_data, " --absolute-sigma", "absolute, sigma exact")) {
+    EXPECT_GE(c, 0.92) << p;
+    EXPECT_LE(c, 0.98) << p;
+  }
+  for (const auto& [p, c] : coverage(scaled_data, " --absolute-sigma", "absolute, sigma 1.5x too small"))
+    EXPECT_LT(c, 0.88) << p;
+}
+
+TEST_F(FitCsvTest, FixedParameterIsHeldReportedAndNotCounted) {
+  const std::string csv = write("batch.csv", weibull_csv());
+  Result r = run("fit-csv " + csv + " --models first_order,weibull --fix weibull.n=0.6 --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("fixed"), nlohmann::json::array({"weibull.n=0.6"}));
+  int n_weibull = 0;
+  for (const auto& f : j.at("fits")) {
+    const int n = f.at("n_points");
+    if (f.at("model") == "first_order") {
+      EXPECT_EQ(f.at("fixed"), nlohmann::json::array());
+      EXPECT_EQ(f.at("n_params"), 1);
+      continue;
+    }
+    ++n_weibull;
+    EXPECT_EQ(f.at("fixed"), nlohmann::json::array({"n"}));
+    EXPECT_EQ(f.at("params").at("n").get<double>(), 0.6);  // exactly the given value
+    EXPECT_TRUE(f.at("std_errors").at("n").is_null());
+    EXPECT_TRUE(f.at("ci95").at("n")[0].is_null());
+    EXPECT_EQ(f.at("n_params"), 1);
+    EXPECT_EQ(f.at("dof"), n - 1);
+    // n held at its true value: tau within the band of RecoversTheGeneratingModelAndRanksItFirst.
+    EXPECT_NEAR(f.at("params").at("tau_s").get<double>(), 2.0, 0.01);
+    EXPECT_TRUE(f.at("std_errors").at("tau_s").is_number());
+  }
+  EXPECT_EQ(n_weibull, 3);
+  r = run("fit-csv " + csv + " --models weibull --fix weibull.n=0.6 --fix weibull.tau_s=2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("n=0.6 (fixed)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("fixed (not fitted, not counted in n_params): weibull.n=0.6 weibull.tau_s=2"), std::string::npos);
+  r = run("fit-csv " + csv + " --models weibull --fix weibull.n=0.6 --fix weibull.tau_s=2 --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const auto& f : nlohmann::json::parse(r.out).at("fits")) {  // everything held: evaluated, dof = N
+    EXPECT_EQ(f.at("n_params"), 0);
+    EXPECT_EQ(f.at("dof"), f.at("n_points"));
+    EXPECT_EQ(f.at("se_method"), "none");
+  }
+  r = run("fit-csv " + csv + " --models weibull --fix weibull.n=0.6 --format csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("curve,model,parameter,value,std_error,ci95_lo,ci95_hi,fixed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(",weibull,n,0.6,,,,fixed"), std::string::npos) << r.out;
+}
+
+// Every bad --fix and --sigma-column is refused before anything is fitted or written (no chart
+// directory appears), naming the flag value or the file, line and column.
+TEST_F(FitCsvTest, BadFixAndSigmaColumnAreClearErrorsAndWriteNothing) {
+  const std::string csv = write("batch.csv", weibull_csv());
+  const std::string chart = " --chart " + dir_ + "/never";
+  const std::vector<std::pair<std::string, std::string>> fixes{
+      {"weibull.k=1.2", "model weibull has no parameter 'k'"},
+      {"weibul.n=1", "unknown model 'weibul'"},
+      {"weibull.n=abc", "expected MODEL.PARAM=VALUE with a finite number VALUE"},
+      {"weibull.n=nan", "expected MODEL.PARAM=VALUE with a finite number VALUE"},
+      {"weibull.n", "expected MODEL.PARAM=VALUE"},
+      {"weibull.n=9", "outside the model's range [0.1, 5]"},
+      {"two_population.k_slow_per_s=0.1", "fix them together"},
+      {"gaudin_trials.m=2", "skipped (needs --aperture-m and --diameters-m)"}};
+  for (const auto& [value, says] : fixes) {
+    const Result r = run("fit-csv " + csv + " --fix " + value + chart);
+    EXPECT_EQ(r.exit_code, 2) << value;
+    EXPECT_NE(r.err.find("--fix '" + value + "'"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << value;
+  }
+  EXPECT_EQ(run("fit-csv " + csv + " --models first_order --fix weibull.n=1").exit_code, 2);  // not fitted
+
+  auto bad_sigma = [&](const std::string& name, const std::string& cell) {
+    return write(name, "t_s,fines,sd\n0,1,0.01\n0.5,0.8,0.01\n1,0.6," + cell + "\n1.5,0.5,0.01\n");
+  };
+  const std::vector<std::tuple<std::string, std::string, std::string>> cells{
+      {"zero.csv", "0", "zero.csv:4:3: expected a 1-sigma uncertainty > 0 (column 'sd')"},
+      {"neg.csv", "-0.01", "neg.csv:4:3: expected a 1-sigma uncertainty > 0 (column 'sd')"},
+      {"blank.csv", "", "blank.csv:4:3: expected a finite number (1-sigma uncertainty, column 'sd')"},
+      {"nan.csv", "nan", "nan.csv:4:3: expected a finite number (1-sigma uncertainty, column 'sd')"},
+      {"inf.csv", "inf", "inf.csv:4:3: expected a finite number (1-sigma uncertainty, column 'sd')"}};
+  for (const auto& [name, cell, says] : cells) {
+    const Result r = run("fit-csv " + bad_sigma(name, cell) + " --sigma-column fines=sd" + chart);
+    EXPECT_EQ(r.exit_code, 1) << name;
+    EXPECT_NE(r.err.find(says), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << name;
+  }
+  Result r = run("fit-csv " + csv + " --sigma-column fines=sd_fines" + chart);  // no such column
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("batch.csv:1:0: no column 'sd_fines' (--sigma-column)"), std::string::npos) << r.err;
+  const std::string w = write("w.csv", weighted_csv());
+  r = run("fit-csv " + w + " --sigma-column sd_fines" + chart);  // plain form needs one class column
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--sigma-column 'sd_fines'"), std::string::npos) << r.err;
+  r = run("fit-csv " + w + " --sigma-column coarse=sd_fines" + chart);  // no such class
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("has no class column 'coarse'"), std::string::npos) << r.err;
+  r = run("fit-csv " + w + " --sigma-column fines=sd_fines --sigma-column fines=sd_near" + chart);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("already has a sigma column"), std::string::npos) << r.err;
+  EXPECT_EQ(run("fit-csv " + w + " --sigma-column =sd_fines").exit_code, 2);
+  EXPECT_EQ(run("fit-csv " + w + " --absolute-sigma").exit_code, 2);  // nothing to be absolute about
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/never"));
 }
 
 }  // namespace
