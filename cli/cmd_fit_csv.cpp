@@ -12,8 +12,9 @@
 //
 // Output: "fits" (one row per model and curve: status, parameters with standard errors, RMSE, R²,
 // AICc, BIC, reduced χ², rank within the curve, Akaike weight, out-of-sample error), "parameters"
-// (value, standard error, 95 % Wald interval), "correlations" (pairwise parameter correlations) and
-// "models" (the ranking report of `sievebench rank`, one comparison per curve). Fits that are not
+// (value, standard error, 95 % Wald interval; a "fixed" column with --fix), "correlations" (pairwise
+// parameter correlations) and "models" (the ranking report of `sievebench rank`, one comparison per
+// curve); with --sigma-column the fits gain a "weights" column. Fits that are not
 // usable (poor_fit, ...) but have an AICc are ranked after the usable ones by AICc
 // (jobs/analysis/fit_report.h). --chart DIR draws the measured curves with every fit
 // (DIR/fit_<file>.{csv,gp,png,svg,pdf}).
@@ -228,11 +229,13 @@ Action setup_fit_csv(CLI::App& app) {
   app.add_option("--sigma-column", o->sigma_columns,
                  "CLASS=COLUMN: COLUMN holds the 1-sigma uncertainty of class column CLASS (same unit); weighted "
                  "least squares on that curve. Plain COLUMN when the file has one class column. Repeatable")
+      ->type_name("[CLASS=]COLUMN")
       ->allow_extra_args(false);
   app.add_flag("--absolute-sigma", o->absolute_sigma,
                "take the sigmas as absolute standard deviations: covariance (J^T W J)^-1 unscaled, normal-quantile "
                "intervals, AIC from chi^2 (default: scaled by the reduced chi^2, like lmfit)");
-  app.add_option("--fix", o->fix, "MODEL.PARAM=VALUE: hold a parameter at VALUE (user units), e.g. weibull.n=0.8. Repeatable")
+  app.add_option("--fix", o->fix, "hold a parameter at VALUE (user units), e.g. weibull.n=0.8. Repeatable")
+      ->type_name("MODEL.PARAM=VALUE")
       ->allow_extra_args(false);
   add_format_option(app, o->format);
   app.add_option("--chart", o->chart_dir,
