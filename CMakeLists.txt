@@ -9,11 +9,18 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 # RelWithDebInfo defaults to -O2; the contact loop wants -O3 (same debug info).
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG" CACHE STRING "" FORCE)
+# Release (what ./bootstrap.sh main builds): the same -O3 code without debug information, which
+# halves the compile time (GCC's code generation does not depend on -g).
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG" CACHE STRING "" FORCE)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SIEVEBENCH_BUILD_TESTS "Build the test suite" ON)
 option(SIEVEBENCH_WERROR "Treat warnings as errors" OFF)
 option(SIEVEBENCH_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+# Precompiled third-party headers per library target (./bootstrap.sh turns them on). nlohmann/json,
+# CLI11, Eigen and Ceres each cost a translation unit 1-3 s of parsing; a target parses them once.
+# Off by default: ccache caches such builds only with extra sloppiness settings.
+option(SIEVEBENCH_PCH "Precompile the heavy third-party headers of each target" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)
@@ -30,6 +37,15 @@ if(SIEVEBENCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+# sievebench_precompile(TARGET HEADER...): the target's precompiled headers when SIEVEBENCH_PCH is on.
+# Only headers that no source of the target configures by macros beforehand (none of ours does).
+function(sievebench_precompile target)
+  if(SIEVEBENCH_PCH)
+    target_precompile_headers(${target} PRIVATE <algorithm> <cmath> <map> <optional> <string> <variant>
+                              <vector> ${ARGN})
+  endif()
+endfunction()
 
 # Git hash stamped into version.h (never date or user): run rows record it.
 include(cmake/version.cmake)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # sievebench set-up and entry point for a fresh Debian 12 machine (run as root, or with sudo).
-#   ./bootstrap.sh main   install the main packages, build the `sievebench` binary only (RelWithDebInfo,
-#                         no tests), run the embedded demo
+#   ./bootstrap.sh main   install the main packages, build the `sievebench` binary only (Release: -O3,
+#                         no debug information, no tests), run the embedded demo
 #   ./bootstrap.sh test   install the main and test packages, build everything, run the whole test suite
 #   ./bootstrap.sh build  install the main and test packages and build everything
 # Environment: BUILD_DIR (default ./build), JOBS (default: number of cores), CTEST_ARGS (extra ctest args).
@@ -31,11 +31,13 @@ install_packages() {
   fi
 }
 
-# build [TARGET]: configure (tests only when building everything) and build TARGET or everything.
+# build [TARGET]: configure and build TARGET or everything, with precompiled third-party headers.
+# The binary alone (main) is a Release build: the same -O3 code as RelWithDebInfo without debug
+# information, in about half the compile time; everything (test, build) is RelWithDebInfo with tests.
 build() {
-  local tests=ON
-  [ -z "${1:-}" ] || tests=OFF
-  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSIEVEBENCH_BUILD_TESTS=$tests >/dev/null
+  local tests=ON type=RelWithDebInfo
+  [ -z "${1:-}" ] || { tests=OFF; type=Release; }
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=$type -DSIEVEBENCH_BUILD_TESTS=$tests -DSIEVEBENCH_PCH=ON >/dev/null
   cmake --build "$BUILD_DIR" -j "$JOBS" ${1:+--target "$1"}
 }
 

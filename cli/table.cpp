@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <map>
 #include <sstream>
 
@@ -56,16 +55,6 @@ std::string cell_text(const Cell& cell, bool exact) {
     std::string operator()(const std::string& v) const { return v; }
   };
   return std::visit(V{exact}, cell);
-}
-
-std::string iso_utc(double unix_s) {
-  if (!std::isfinite(unix_s)) return {};
-  const std::time_t t = static_cast<std::time_t>(std::floor(unix_s));
-  std::tm tm{};
-  if (!gmtime_r(&t, &tm)) return {};
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 namespace {

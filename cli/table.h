@@ -11,6 +11,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "jobs/io/clock.h"
+
 namespace sievebench::cli {
 
 enum class Format { table, csv, json };
@@ -92,7 +94,6 @@ std::string display_text(const std::string& s);
 
 std::string cell_text(const Cell& cell, bool exact = false);
 
-// Unix seconds as ISO 8601 UTC to the second ("2026-12-17T13:52:04Z"); "" if not finite.
-std::string iso_utc(double unix_s);
+using jobs::iso_utc;  // ISO 8601 UTC times (jobs/io/clock.h)
 
 }  // namespace sievebench::cli

@@ -7,17 +7,11 @@
 
 #include "solver/insertion.h"
 #include "solver/shape/shape_properties.h"
+#include "solver/message_number.h"
 
 namespace sievebench::solver {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
 
 // Density of the law in its own basis at d (unnormalised).
 double law_density(const SizeLaw& law, double d) {
@@ -148,38 +142,38 @@ std::vector<std::pair<std::string, std::string>> distribution_problems(const Siz
     for (std::size_t j = 0; j < table->fractions.size(); ++j) {
       const SieveFraction& f = table->fractions[j];
       const std::string p = "/sieve_fractions/" + std::to_string(j);
-      if (!(std::isfinite(f.lower_m) && f.lower_m > 0.0)) out.emplace_back(p + "/lower_m", "must be > 0, got " + num(f.lower_m));
+      if (!(std::isfinite(f.lower_m) && f.lower_m > 0.0)) out.emplace_back(p + "/lower_m", "must be > 0, got " + message_number(f.lower_m));
       if (!(std::isfinite(f.upper_m) && f.upper_m > f.lower_m))
-        out.emplace_back(p + "/upper_m", "must be > lower_m (" + num(f.lower_m) + "), got " + num(f.upper_m));
+        out.emplace_back(p + "/upper_m", "must be > lower_m (" + message_number(f.lower_m) + "), got " + message_number(f.upper_m));
       if (j > 0 && f.lower_m != table->fractions[j - 1].upper_m)
-        out.emplace_back(p + "/lower_m", "must equal the previous upper_m (" + num(table->fractions[j - 1].upper_m) +
+        out.emplace_back(p + "/lower_m", "must equal the previous upper_m (" + message_number(table->fractions[j - 1].upper_m) +
                                              "): intervals are contiguous and ascending");
       if (!(std::isfinite(f.mass_fraction) && f.mass_fraction >= 0.0 && f.mass_fraction <= 1.0))
-        out.emplace_back(p + "/mass_fraction", "must be in [0, 1], got " + num(f.mass_fraction));
+        out.emplace_back(p + "/mass_fraction", "must be in [0, 1], got " + message_number(f.mass_fraction));
       else
         sum += f.mass_fraction;
     }
     // Lab sieve analyses are reported to ~0.1 %; the fractions must add up to that.
     if (out.empty() && std::abs(sum - 1.0) > 1e-3)
-      out.emplace_back("/sieve_fractions", "mass fractions sum to " + num(sum) + ", expected 1 (within 1e-3)");
+      out.emplace_back("/sieve_fractions", "mass fractions sum to " + message_number(sum) + ", expected 1 (within 1e-3)");
     if (out.empty() && (dist.min_m != table->fractions.front().lower_m || dist.max_m != table->fractions.back().upper_m))
       out.emplace_back("/sieve_fractions", "bounds must be the first lower_m and the last upper_m");
     return out;
   }
-  if (!(std::isfinite(dist.min_m) && dist.min_m > 0.0)) out.emplace_back("/min_m", "must be > 0, got " + num(dist.min_m));
+  if (!(std::isfinite(dist.min_m) && dist.min_m > 0.0)) out.emplace_back("/min_m", "must be > 0, got " + message_number(dist.min_m));
   if (!(std::isfinite(dist.max_m) && dist.max_m > dist.min_m))
-    out.emplace_back("/max_m", "must be > min_m (" + num(dist.min_m) + "), got " + num(dist.max_m));
+    out.emplace_back("/max_m", "must be > min_m (" + message_number(dist.min_m) + "), got " + message_number(dist.max_m));
   std::visit(
       [&](const auto& l) {
         using L = std::decay_t<decltype(l)>;
         if constexpr (std::is_same_v<L, NormalSize>) {
           if (!std::isfinite(l.mean_m)) out.emplace_back("/mean_m", "must be finite");
-          if (!(std::isfinite(l.sd_m) && l.sd_m > 0.0)) out.emplace_back("/sd_m", "must be > 0, got " + num(l.sd_m));
+          if (!(std::isfinite(l.sd_m) && l.sd_m > 0.0)) out.emplace_back("/sd_m", "must be > 0, got " + message_number(l.sd_m));
         } else if constexpr (std::is_same_v<L, LogNormalSize>) {
           if (!(std::isfinite(l.median_m) && l.median_m > 0.0))
-            out.emplace_back("/median_m", "must be > 0, got " + num(l.median_m));
+            out.emplace_back("/median_m", "must be > 0, got " + message_number(l.median_m));
           if (!(std::isfinite(l.sigma_ln) && l.sigma_ln > 0.0))
-            out.emplace_back("/sigma_ln", "must be > 0, got " + num(l.sigma_ln));
+            out.emplace_back("/sigma_ln", "must be > 0, got " + message_number(l.sigma_ln));
         }
       },
       dist.law);
@@ -199,7 +193,7 @@ std::vector<std::pair<std::string, std::string>> distribution_problems(const Siz
       dist.law);
   if (!(peak > 1e-12 * mode))
     out.emplace_back("/min_m", "the distribution has (numerically) no particles within [min_m, max_m] = [" +
-                                   num(dist.min_m) + ", " + num(dist.max_m) + "] m");
+                                   message_number(dist.min_m) + ", " + message_number(dist.max_m) + "] m");
   return out;
 }
 

@@ -21,6 +21,7 @@
 #include "solver/simulation.h"
 #include "solver/size_distribution.h"
 #include "solver/time_step.h"
+#include "solver/message_number.h"
 
 namespace sievebench::solver {
 
@@ -47,25 +48,18 @@ std::string join_messages(const std::vector<Problem>& problems) {
   return os.str();
 }
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-
 class Checker {
  public:
   explicit Checker(std::vector<Problem>& out) : out_(out) {}
   void add(std::string path, std::string message) { out_.push_back({std::move(path), std::move(message)}); }
   bool positive(const std::string& path, double v, const char* what = "must be > 0") {
     if (std::isfinite(v) && v > 0.0) return true;
-    add(path, std::string(what) + ", got " + num(v));
+    add(path, std::string(what) + ", got " + message_number(v));
     return false;
   }
   bool non_negative(const std::string& path, double v) {
     if (std::isfinite(v) && v >= 0.0) return true;
-    add(path, "must be >= 0, got " + num(v));
+    add(path, "must be >= 0, got " + message_number(v));
     return false;
   }
   bool finite(const std::string& path, double v) {
@@ -78,7 +72,7 @@ class Checker {
   std::vector<Problem>& out_;
 };
 
-std::string deg(double rad) { return num(rad * 180.0 / std::numbers::pi) + " deg"; }
+std::string deg(double rad) { return message_number(rad * 180.0 / std::numbers::pi) + " deg"; }
 
 // Parameters of each normal law (one overload per NormalLawParams alternative).
 bool check_law(Checker& c, const std::string& prefix, const LinearSpringParams& p) {
@@ -97,7 +91,7 @@ bool check_law(Checker& c, const std::string& prefix, const LinearSpringParams& 
 bool check_law(Checker& c, const std::string& prefix, const HertzMindlinParams& p) {
   bool ok = c.positive(prefix + "/youngs_modulus_pa", p.youngs_modulus_pa);
   if (!(std::isfinite(p.poisson_ratio) && p.poisson_ratio > -1.0 && p.poisson_ratio <= 0.5)) {
-    c.add(prefix + "/poisson_ratio", "must be in (-1, 0.5], got " + num(p.poisson_ratio));
+    c.add(prefix + "/poisson_ratio", "must be in (-1, 0.5], got " + message_number(p.poisson_ratio));
     ok = false;
   }
   return ok;
@@ -112,7 +106,7 @@ std::string stiffness_field(const HertzMindlinParams&) { return "/youngs_modulus
 bool check_contact(Checker& c, const std::string& prefix, const ContactParams& p) {
   bool ok = true;
   if (!(std::isfinite(p.restitution) && p.restitution > 0.0 && p.restitution <= 1.0)) {
-    c.add(prefix + "/restitution", "must be in (0, 1], got " + num(p.restitution));
+    c.add(prefix + "/restitution", "must be in (0, 1], got " + message_number(p.restitution));
     ok = false;
   }
   c.non_negative(prefix + "/friction", p.friction);
@@ -145,7 +139,7 @@ bool check_classes(Checker& c, const Scene& s) {
       if (!problems.empty()) {
         ok = false;
       } else if (!(sc.diameter_m >= sc.distribution->min_m && sc.diameter_m <= sc.distribution->max_m)) {
-        c.add(p + "/diameter", "reference diameter " + num(sc.diameter_m) + " m lies outside [min_m, max_m]");
+        c.add(p + "/diameter", "reference diameter " + message_number(sc.diameter_m) + " m lies outside [min_m, max_m]");
         ok = false;
       }
     }
@@ -169,7 +163,7 @@ bool check_classes(Checker& c, const Scene& s) {
       any_fraction = true;
       const double f = *sc.mass_fraction;
       if (!(std::isfinite(f) && f > 0.0 && f <= 1.0)) {
-        c.add(p + "/mass_fraction", "must be in (0, 1], got " + num(f));
+        c.add(p + "/mass_fraction", "must be in (0, 1], got " + message_number(f));
         ok = false;
       } else {
         fraction_sum += f;
@@ -184,9 +178,9 @@ bool check_classes(Checker& c, const Scene& s) {
       ok = false;
     }
     if (all_fraction && std::abs(fraction_sum - 1.0) > 1e-6)
-      c.add("/particles/classes", "mass fractions must sum to 1, got " + num(fraction_sum));
+      c.add("/particles/classes", "mass fractions must sum to 1, got " + message_number(fraction_sum));
     if (!all_fraction && fraction_sum > 1.0 + 1e-9)
-      c.add("/particles/classes", "mass fractions sum to " + num(fraction_sum) + " > 1");
+      c.add("/particles/classes", "mass fractions sum to " + message_number(fraction_sum) + " > 1");
   }
   if (ok && any_fraction && std::holds_alternative<RandomPacking>(pc.packing)) {
     for (size_t k = 0; k < pc.classes.size(); ++k) {
@@ -195,7 +189,7 @@ bool check_classes(Checker& c, const Scene& s) {
       const double m = mean_particle_mass(sc, pc.density_kg_m3);
       if (std::llround(*sc.mass_fraction * *pc.total_mass_kg / m) < 1)
         c.add("/particles/classes/" + std::to_string(k) + "/mass_fraction",
-              "gives zero particles of mass " + num(m) + " kg");
+              "gives zero particles of mass " + message_number(m) + " kg");
     }
   }
   return ok;
@@ -218,7 +212,7 @@ bool check_deck(Checker& c, const Deck& d) {
     surface_ok &= c.positive("/deck/surface/aperture_m", p->aperture_m);
     surface_ok &= c.positive("/deck/surface/bar_width_m", p->bar_width_m);
     if (p->hole == HoleShape::slotted && !(p->slot_length_m >= p->aperture_m && std::isfinite(p->slot_length_m))) {
-      c.add("/deck/surface/slot_length_m", "must be >= aperture_m (" + num(p->aperture_m) + "), got " + num(p->slot_length_m));
+      c.add("/deck/surface/slot_length_m", "must be >= aperture_m (" + message_number(p->aperture_m) + "), got " + message_number(p->slot_length_m));
       surface_ok = false;
     }
     if (p->hole == HoleShape::slotted) along_x = "/deck/surface/slot_length_m";
@@ -237,18 +231,18 @@ bool check_deck(Checker& c, const Deck& d) {
   // a solid plate that nothing passes. At most kMaxHoleCells cells (contact feature numbering).
   const CellCounts n = cell_counts(d);
   if (n.nx < 1.0) {
-    c.add(along_x, "hole pitch " + num(pitch_x) + " m (" + along_x.substr(along_x.rfind('/') + 1) + " + " + bar +
-                       ") exceeds the deck length " + num(d.length_m) + " m: the deck would have no hole (a solid plate)");
+    c.add(along_x, "hole pitch " + message_number(pitch_x) + " m (" + along_x.substr(along_x.rfind('/') + 1) + " + " + bar +
+                       ") exceeds the deck length " + message_number(d.length_m) + " m: the deck would have no hole (a solid plate)");
     ok = false;
   }
   if (n.ny < 1.0) {
-    c.add("/deck/surface/aperture_m", "hole pitch " + num(pitch_y) + " m (aperture_m + " + bar + ") exceeds the deck width " +
-                                          num(d.width_m) + " m: the deck would have no hole (a solid plate)");
+    c.add("/deck/surface/aperture_m", "hole pitch " + message_number(pitch_y) + " m (aperture_m + " + bar + ") exceeds the deck width " +
+                                          message_number(d.width_m) + " m: the deck would have no hole (a solid plate)");
     ok = false;
   }
   const double cells = std::holds_alternative<PunchedPlate>(d.surface) ? n.nx * n.ny : std::max(n.nx, n.ny);
   if (ok && cells > kMaxHoleCells) {
-    c.add("/deck/surface/aperture_m", "gives " + num(cells) + " hole cells, more than the " + num(kMaxHoleCells) +
+    c.add("/deck/surface/aperture_m", "gives " + message_number(cells) + " hole cells, more than the " + message_number(kMaxHoleCells) +
                                           " the contact detection can number (check the unit: metres)");
     ok = false;
   }
@@ -290,13 +284,13 @@ bool check_motion(Checker& c, const Scene& s, bool deck_ok) {
   if (!ok) return false;
   const auto [amplitude_m, amplitude_path] = motion_amplitude(motion);
   if (deck_ok && amplitude_m >= kMaxAmplitudeOverLength * s.deck.length_m) {
-    c.add(amplitude_path, "amplitude " + num(amplitude_m) + " m is at least half the deck length " + num(s.deck.length_m) +
+    c.add(amplitude_path, "amplitude " + message_number(amplitude_m) + " m is at least half the deck length " + message_number(s.deck.length_m) +
                               " m (lengths are in metres: 2 mm is 0.002)");
     ok = false;
   }
   if (!(std::isfinite(peak_deck_speed(motion)) && std::isfinite(peak_deck_acceleration(motion)))) {
-    c.add("/motion/frequency_hz", "peak deck speed " + num(peak_deck_speed(motion)) + " m/s and acceleration " +
-                                      num(peak_deck_acceleration(motion)) + " m/s^2 must be finite");
+    c.add("/motion/frequency_hz", "peak deck speed " + message_number(peak_deck_speed(motion)) + " m/s and acceleration " +
+                                      message_number(peak_deck_acceleration(motion)) + " m/s^2 must be finite");
     return false;
   }
   // Throw number Gamma = (peak normal deck acceleration) / (g cos alpha), the peak normal acceleration
@@ -307,8 +301,8 @@ bool check_motion(Checker& c, const Scene& s, bool deck_ok) {
     const double w = 2.0 * std::numbers::pi * frequency_hz(motion);
     const double gamma = w * w * normal_amplitude_m(motion) / g_normal;
     if (gamma > kMaxThrowNumber) {
-      c.add("/motion", "throw number " + num(gamma) + " (peak normal deck acceleration / g cos(inclination)) is beyond any " +
-                           "screening machine (vibrating screens run at 1 to 6; at most " + num(kMaxThrowNumber) +
+      c.add("/motion", "throw number " + message_number(gamma) + " (peak normal deck acceleration / g cos(inclination)) is beyond any " +
+                           "screening machine (vibrating screens run at 1 to 6; at most " + message_number(kMaxThrowNumber) +
                            " is accepted): check the units of frequency_hz and " + amplitude_path.substr(8));
       ok = false;
     }
@@ -333,7 +327,7 @@ void check_packing(Checker& c, const Scene& s) {
     const double z_max = rp->z_max_m.value_or(d.side_wall_height_m);
     if (!(std::isfinite(z_max) && z_max - rp->z_min_m >= d_max))
       c.add(rp->z_max_m ? "/particles/packing/z_max_m" : "/deck/side_wall_height_m",
-            "fill box height " + num(z_max - rp->z_min_m) + " m is below the largest diameter " + num(d_max) + " m");
+            "fill box height " + message_number(z_max - rp->z_min_m) + " m is below the largest diameter " + message_number(d_max) + " m");
     const double gap = std::max(0.0, rp->min_gap_m);
     if (d.length_m < d_max + 2.0 * gap) c.add("/deck/length_m", "smaller than the largest particle");
     if (d.width_m < d_max + 2.0 * gap) c.add("/deck/width_m", "smaller than the largest particle");
@@ -362,7 +356,7 @@ void check_packing(Checker& c, const Scene& s) {
       }
       const double dp = 2.0 * p.radius_m;
       if (cls.distribution ? !(dp >= cls.distribution->min_m && dp <= cls.distribution->max_m) : dp != cls.diameter_m) {
-        c.add(path, "particle id " + std::to_string(p.id) + ": diameter " + num(dp) + " m does not fit class '" + cls.name + "'");
+        c.add(path, "particle id " + std::to_string(p.id) + ": diameter " + message_number(dp) + " m does not fit class '" + cls.name + "'");
         return;
       }
     }
@@ -410,11 +404,11 @@ void check_packing(Checker& c, const Scene& s) {
     const double dc = cls.distribution ? p.diameter_m : cls.diameter_m;
     if (cls.distribution) {
       if (!(p.diameter_m >= cls.distribution->min_m && p.diameter_m <= cls.distribution->max_m)) {
-        bad("diameter_m", num(p.diameter_m) + " m lies outside the class distribution's [min_m, max_m]");
+        bad("diameter_m", message_number(p.diameter_m) + " m lies outside the class distribution's [min_m, max_m]");
         continue;
       }
     } else if (!(std::abs(p.diameter_m - dc) <= 1e-6 * dc)) {
-      bad("diameter_m", num(p.diameter_m) + " m differs from the class diameter " + num(dc) + " m");
+      bad("diameter_m", message_number(p.diameter_m) + " m differs from the class diameter " + message_number(dc) + " m");
     }
     if (std::holds_alternative<SphereShape>(cls.shape)) {
       const double r = 0.5 * dc;
@@ -482,10 +476,10 @@ bool check_pair(Checker& c, const PairText& p, const HertzCoefficients& k) {
   const double ratio = hertz_max_overlap(p.m_eff_kg, r_eff, k.e_star_pa, kHertzReferenceSpeed_m_s) / r_min;
   if (ratio <= kUnstableOverlapRatio) return true;
   c.add(std::string(p.prefix) + "/youngs_modulus_pa",
-        "is too soft: an impact at " + num(kHertzReferenceSpeed_m_s) + " m/s overlaps " + num(ratio) +
+        "is too soft: an impact at " + message_number(kHertzReferenceSpeed_m_s) + " m/s overlaps " + message_number(ratio) +
             " of the smaller radius (class " + std::to_string(p.ci) +
             (p.cj < 0 ? std::string(" against a wall") : " with class " + std::to_string(p.cj)) + "), more than " +
-            num(kUnstableOverlapRatio));
+            message_number(kUnstableOverlapRatio));
   return false;
 }
 
@@ -498,7 +492,7 @@ bool check_material_table(Checker& c, const Scene& s, const MaterialTable& t) {
   for (size_t k = 0; k < t.class_mass_kg.size(); ++k) {
     if (!(std::isfinite(t.class_mass_kg[k]) && t.class_mass_kg[k] > 0.0 && t.member_mass_kg[k] > 0.0)) {
       c.add("/particles/classes/" + std::to_string(k) + "/diameter_m",
-            "gives a particle mass of " + num(t.class_mass_kg[k]) + " kg; it must be finite and > 0");
+            "gives a particle mass of " + message_number(t.class_mass_kg[k]) + " kg; it must be finite and > 0");
       ok = false;
     }
   }
@@ -517,7 +511,7 @@ bool check_material_table(Checker& c, const Scene& s, const MaterialTable& t) {
     const std::string field =
         kind.prefix + std::visit([](const auto& law) { return stiffness_field(law); }, kind.params.law);
     if (!(std::isfinite(kind.contact_time_s) && kind.contact_time_s > 0.0)) {
-      c.add(field, "gives a contact time of " + num(kind.contact_time_s) +
+      c.add(field, "gives a contact time of " + message_number(kind.contact_time_s) +
                        " s for the lightest pair: no finite contact time can be resolved");
       ok = false;
       continue;
@@ -548,11 +542,11 @@ void check_output(Checker& c, const Scene& s, bool classes_ok) {
   }
   for (size_t j = 0; j < e.size(); ++j) {
     if (!(std::isfinite(e[j]) && e[j] > 0.0)) {
-      c.add(p + "/" + std::to_string(j), "must be > 0, got " + num(e[j]));
+      c.add(p + "/" + std::to_string(j), "must be > 0, got " + message_number(e[j]));
       return;
     }
     if (j > 0 && !(e[j] > e[j - 1])) {
-      c.add(p + "/" + std::to_string(j), "edges must be strictly ascending (" + num(e[j]) + " after " + num(e[j - 1]) + ")");
+      c.add(p + "/" + std::to_string(j), "edges must be strictly ascending (" + message_number(e[j]) + " after " + message_number(e[j - 1]) + ")");
       return;
     }
   }
@@ -560,8 +554,8 @@ void check_output(Checker& c, const Scene& s, bool classes_ok) {
   for (size_t k = 0; k < s.particles.classes.size(); ++k) {
     const SizeClass& sc = s.particles.classes[k];
     if (min_diameter(sc) < e.front() || !(max_diameter(sc) < e.back()))
-      c.add(p, "intervals [" + num(e.front()) + ", " + num(e.back()) + ") m do not cover class '" + sc.name +
-                   "' (diameters " + num(min_diameter(sc)) + " .. " + num(max_diameter(sc)) + " m)");
+      c.add(p, "intervals [" + message_number(e.front()) + ", " + message_number(e.back()) + ") m do not cover class '" + sc.name +
+                   "' (diameters " + message_number(min_diameter(sc)) + " .. " + message_number(max_diameter(sc)) + " m)");
   }
 }
 
@@ -589,7 +583,7 @@ void check_polydisperse_damping(Checker& c, const Scene& s, const MaterialTable&
     const double zeta = std::max(zeta_of(t.pp(i, i), 0.5 * m_small), zeta_of(t.pw(i), m_small));
     if (!(zeta < 1.0))
       c.add("/particles/classes/" + std::to_string(i) + "/diameter/min_m",
-            "the smallest particles would be overdamped under the class damping (zeta = " + num(zeta) +
+            "the smallest particles would be overdamped under the class damping (zeta = " + message_number(zeta) +
                 " >= 1); narrow the distribution or split the class");
   }
 }
@@ -603,10 +597,10 @@ void check_run(Checker& c, const Scene& s, bool material_ok, bool motion_ok) {
   if (r.neighbor_skin_m) c.positive("/run/neighbor_skin_m", *r.neighbor_skin_m);
   if (const auto& a = r.resolution) {
     if (!(a->tolerance_max_abs_delta_r > 0.0 && a->tolerance_max_abs_delta_r < 1.0))
-      c.add("/run/resolution/tolerance_max_abs_delta_r", "must be in (0, 1), got " + num(a->tolerance_max_abs_delta_r));
+      c.add("/run/resolution/tolerance_max_abs_delta_r", "must be in (0, 1), got " + message_number(a->tolerance_max_abs_delta_r));
     if (a->pilot_seeds < 1 || a->pilot_seeds > 16)
       c.add("/run/resolution/pilot_seeds", "must be in 1..16, got " + std::to_string(a->pilot_seeds));
-    if (!(a->pilot_time_s >= 0.0)) c.add("/run/resolution/pilot_time_s", "must be >= 0, got " + num(a->pilot_time_s));
+    if (!(a->pilot_time_s >= 0.0)) c.add("/run/resolution/pilot_time_s", "must be >= 0, got " + message_number(a->pilot_time_s));
   }
   if (!is_valid(r.integrator))
     c.add("/run/integrator", "unknown integrator (enum value " + std::to_string(static_cast<int>(r.integrator)) +
@@ -629,22 +623,22 @@ void check_run(Checker& c, const Scene& s, bool material_ok, bool motion_ok) {
   }
   const double dt = resolve_time_step(r, tc);
   if (!(dt > 0.0 && std::isfinite(dt))) {
-    c.add("/run/time_step", "gives no finite time step (" + num(dt) + " s)");
+    c.add("/run/time_step", "gives no finite time step (" + message_number(dt) + " s)");
     return;
   }
   if (dt > tc && !r.allow_unsafe_time_step)
-    c.add("/run/time_step", "time step " + num(dt) + " s exceeds the smallest contact time " + num(tc) +
+    c.add("/run/time_step", "time step " + message_number(dt) + " s exceeds the smallest contact time " + message_number(tc) +
                                 " s (use <= t_c/20 for accuracy, or set allow_unsafe_time_step)");
   if (interval_ok && r.output_interval_s < dt * (1.0 - 1e-9))
-    c.add("/run/output_interval_s", "output interval " + num(r.output_interval_s) + " s is shorter than one time step " + num(dt) + " s");
+    c.add("/run/output_interval_s", "output interval " + message_number(r.output_interval_s) + " s is shorter than one time step " + message_number(dt) + " s");
   // allow_unsafe_time_step waives this time-step rule too (stability studies push dt on purpose; a run
   // that then goes unstable ends as `unstable`, not completed).
   if (motion_ok && !r.allow_unsafe_time_step) {
     const double steps_per_period = 1.0 / (frequency_hz(s.motion) * dt);
     if (!(steps_per_period >= kMinStepsPerPeriod))
-      c.add("/motion/frequency_hz", "a vibration period 1/f = " + num(1.0 / frequency_hz(s.motion)) + " s spans only " +
-                                        num(steps_per_period) + " time steps of " + num(dt) + " s; at least " +
-                                        num(kMinStepsPerPeriod) + " are needed to resolve the deck motion (or set allow_unsafe_time_step)");
+      c.add("/motion/frequency_hz", "a vibration period 1/f = " + message_number(1.0 / frequency_hz(s.motion)) + " s spans only " +
+                                        message_number(steps_per_period) + " time steps of " + message_number(dt) + " s; at least " +
+                                        message_number(kMinStepsPerPeriod) + " are needed to resolve the deck motion (or set allow_unsafe_time_step)");
   }
   // Step counts and output samples must be finite and fit what the run counts and stores.
   const double settle_steps = r.settle_time_s / dt, vibrate_steps = r.simulated_time_s / dt;
@@ -652,19 +646,19 @@ void check_run(Checker& c, const Scene& s, bool material_ok, bool motion_ok) {
   for (const auto& [path, steps] : {std::pair<const char*, double>{"/run/settle_time_s", settle_steps},
                                     std::pair<const char*, double>{"/run/simulated_time_s", vibrate_steps}}) {
     if (!(steps <= kMaxSteps)) {
-      c.add(path, "gives " + num(steps) + " time steps of " + num(dt) + " s, more than the 2^53 a run can count");
+      c.add(path, "gives " + message_number(steps) + " time steps of " + message_number(dt) + " s, more than the 2^53 a run can count");
       times_ok = false;
     }
   }
   if (times_ok && interval_ok && !(r.simulated_time_s / r.output_interval_s <= kMaxOutputSamples))
-    c.add("/run/output_interval_s", "gives " + num(r.simulated_time_s / r.output_interval_s) + " residual samples, more than " +
-                                        num(kMaxOutputSamples) + " per run");
+    c.add("/run/output_interval_s", "gives " + message_number(r.simulated_time_s / r.output_interval_s) + " residual samples, more than " +
+                                        message_number(kMaxOutputSamples) + " per run");
   if (times_ok) {
     const double particles = expected_particle_count(s, table);
     if (!(particles * vibrate_steps <= kMaxParticleSteps))
-      c.add("/run/simulated_time_s", "gives " + num(particles * vibrate_steps) + " particle-steps (" + num(particles) +
-                                         " particles x " + num(vibrate_steps) + " steps), more than a run can count (" +
-                                         num(kMaxParticleSteps) + ")");
+      c.add("/run/simulated_time_s", "gives " + message_number(particles * vibrate_steps) + " particle-steps (" + message_number(particles) +
+                                         " particles x " + message_number(vibrate_steps) + " steps), more than a run can count (" +
+                                         message_number(kMaxParticleSteps) + ")");
   }
 }
 
@@ -703,8 +697,8 @@ double fill_height_m(const Scene& s) {
 void warn_motion(Checker& c, const Scene& s) {
   const auto [amplitude_m, amplitude_path] = motion_amplitude(s.motion);
   if (amplitude_m > kWarnAmplitudeOverLength * s.deck.length_m) {
-    c.add(amplitude_path, "amplitude " + num(amplitude_m) + " m is " + num(100.0 * amplitude_m / s.deck.length_m) +
-                              " % of the deck length " + num(s.deck.length_m) +
+    c.add(amplitude_path, "amplitude " + message_number(amplitude_m) + " m is " + message_number(100.0 * amplitude_m / s.deck.length_m) +
+                              " % of the deck length " + message_number(s.deck.length_m) +
                               " m; screens move a few mm on a deck of metres (lengths are in metres: 2 mm is 0.002)");
   }
   const double g_normal = s.gravity_m_s2 * std::cos(s.deck.inclination_rad);
@@ -712,9 +706,9 @@ void warn_motion(Checker& c, const Scene& s) {
   const double w = 2.0 * std::numbers::pi * frequency_hz(s.motion);
   const double gamma = w * w * normal_amplitude_m(s.motion) / g_normal;
   if (gamma > kWarnThrowNumber) {
-    c.add("/motion", "throw number " + num(gamma) + " (peak normal deck acceleration / g cos(inclination)) is above " +
+    c.add("/motion", "throw number " + message_number(gamma) + " (peak normal deck acceleration / g cos(inclination)) is above " +
                          "the range of screening machines (1 to 6, high-frequency screens up to " +
-                         num(kWarnThrowNumber) + "): check frequency_hz and " + amplitude_path.substr(8));
+                         message_number(kWarnThrowNumber) + "): check frequency_hz and " + amplitude_path.substr(8));
   }
 }
 
@@ -740,10 +734,10 @@ void warn_overlap(Checker& c, const Scene& s) {
     const double delta = std::visit(
         [&](const auto& k) {
           if constexpr (std::is_same_v<std::decay_t<decltype(k)>, LinearCoefficients>) {
-            law = "linear law: v sqrt(m_eff/k_n), k_n = " + num(k.k_n) + " N/m";
+            law = "linear law: v sqrt(m_eff/k_n), k_n = " + message_number(k.k_n) + " N/m";
             return k.k_n > 0.0 ? v * std::sqrt(p.m_eff / k.k_n) : 0.0;
           } else {
-            law = "Hertz law: E* = " + num(k.e_star_pa) + " Pa";
+            law = "Hertz law: E* = " + message_number(k.e_star_pa) + " Pa";
             return k.e_star_pa > 0.0 ? hertz_max_overlap(p.m_eff, r_eff_m, k.e_star_pa, v) : 0.0;
           }
         },
@@ -774,9 +768,9 @@ void warn_overlap(Checker& c, const Scene& s) {
              field_of("particle_wall", s.material.particle_wall));
   }
   if (worst.ratio > kWarnOverlapFraction) {
-    c.add(worst.field, "overlap up to " + num(100.0 * worst.ratio) + " % of the radius for " + worst.pair +
-                           " at the expected impact speed " + num(v) + " m/s (" + worst.law + "); above " +
-                           num(100.0 * kWarnOverlapFraction) +
+    c.add(worst.field, "overlap up to " + message_number(100.0 * worst.ratio) + " % of the radius for " + worst.pair +
+                           " at the expected impact speed " + message_number(v) + " m/s (" + worst.law + "); above " +
+                           message_number(100.0 * kWarnOverlapFraction) +
                            " % the packing and the passage change: stiffen the contact");
   }
 }
@@ -798,7 +792,7 @@ std::vector<Problem> validate(const Scene& scene) {
   check_run(c, scene, material_ok && classes_ok, motion_ok);
   check_output(c, scene, classes_ok);
   if (!(std::isfinite(scene.gravity_m_s2) && scene.gravity_m_s2 >= 0.0))
-    c.add("/gravity_m_s2", "must be >= 0, got " + num(scene.gravity_m_s2));
+    c.add("/gravity_m_s2", "must be >= 0, got " + message_number(scene.gravity_m_s2));
   return problems;
 }
 

@@ -24,6 +24,7 @@
 #include "jobs/charts/chart_output.h"
 #include "jobs/charts/chart_residual.h"
 #include "jobs/charts/chart_study.h"
+#include "jobs/io/clock.h"
 #include "jobs/charts/palette.h"
 #include "jobs/io/atomic_file.h"
 
@@ -35,15 +36,7 @@ using nlohmann::json;
 
 std::string esc(std::string_view t) { return html_escape(t); }
 
-std::string iso_time(double unix_s) {
-  if (!(unix_s > 0)) return "-";
-  const std::time_t t = static_cast<std::time_t>(unix_s);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", &tm);
-  return buf;
-}
+std::string iso_time(double unix_s) { return unix_s > 0 ? iso_utc(unix_s) : std::string("-"); }
 
 std::string pretty_json(const std::string& text) {
   const json j = json::parse(text, nullptr, false);

@@ -4,6 +4,9 @@
 #pragma once
 
 #include <chrono>
+#include <cmath>
+#include <ctime>
+#include <string>
 
 namespace sievebench::jobs {
 
@@ -34,5 +37,18 @@ class FakeClock final : public Clock {
  private:
   double now_;
 };
+
+// Unix seconds as ISO 8601 UTC to the second, e.g. "2026-12-17T13:52:04Z" (the fraction is
+// truncated towards the past); "" if not finite or not representable. Every time a person reads
+// (`show`, the HTML report) is written this way.
+inline std::string iso_utc(double unix_s) {
+  if (!std::isfinite(unix_s)) return {};
+  const std::time_t t = static_cast<std::time_t>(std::floor(unix_s));
+  std::tm tm{};
+  if (!gmtime_r(&t, &tm)) return {};
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
 
 }  // namespace sievebench::jobs

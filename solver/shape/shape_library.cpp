@@ -1,4 +1,5 @@
 #include "solver/shape/shape_library.h"
+#include "solver/message_number.h"
 
 #include <cmath>
 #include <sstream>
@@ -9,16 +10,9 @@ namespace {
 
 using ProblemList = std::vector<std::pair<std::string, std::string>>;
 
-std::string num(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-
 void spacing(ProblemList& out, double s) {
   if (!(std::isfinite(s) && s > 0.0 && s <= 1.0))
-    out.emplace_back("/spacing_ratio", "must be in (0, 1] (centre distance / member diameter), got " + num(s));
+    out.emplace_back("/spacing_ratio", "must be in (0, 1] (centre distance / member diameter), got " + message_number(s));
 }
 
 // Square-lattice disc: points (i, j) s with |p| <= (D - t)/2 (+ 1e-9 relative slack for round-off).
@@ -43,23 +37,23 @@ ProblemList shape_problems(const ShapeSpec& shape) {
   ProblemList out;
   if (const auto* r = std::get_if<RodShape>(&shape)) {
     if (!(std::isfinite(r->aspect_ratio) && r->aspect_ratio >= 1.0))
-      out.emplace_back("/aspect_ratio", "must be >= 1 (length / diameter), got " + num(r->aspect_ratio));
+      out.emplace_back("/aspect_ratio", "must be >= 1 (length / diameter), got " + message_number(r->aspect_ratio));
     if (r->sphere_count < 2 || r->sphere_count > kMaxClumpMembers)
       out.emplace_back("/sphere_count", "must be in [2, " + std::to_string(kMaxClumpMembers) + "], got " +
                                             std::to_string(r->sphere_count));
     else if (out.empty() && (r->aspect_ratio - 1.0) / (r->sphere_count - 1) > 1.0 + 1e-12)
       out.emplace_back("/sphere_count", "too few spheres: centre spacing " +
-                                            num((r->aspect_ratio - 1.0) / (r->sphere_count - 1)) +
+                                            message_number((r->aspect_ratio - 1.0) / (r->sphere_count - 1)) +
                                             " diameters leaves gaps; need >= " +
                                             std::to_string(static_cast<int>(std::ceil(r->aspect_ratio - 1.0)) + 1));
   } else if (const auto* d = std::get_if<DiscShape>(&shape)) {
     if (!(std::isfinite(d->aspect_ratio) && d->aspect_ratio >= 1.0))
-      out.emplace_back("/aspect_ratio", "must be >= 1 (diameter / thickness), got " + num(d->aspect_ratio));
+      out.emplace_back("/aspect_ratio", "must be >= 1 (diameter / thickness), got " + message_number(d->aspect_ratio));
     if (d->spheres_across < 2 || d->spheres_across > 22)
       out.emplace_back("/spheres_across", "must be in [2, 22], got " + std::to_string(d->spheres_across));
     else if (out.empty() && (d->aspect_ratio - 1.0) / (d->spheres_across - 1) > 1.0 + 1e-12)
       out.emplace_back("/spheres_across", "too few spheres: lattice spacing " +
-                                              num((d->aspect_ratio - 1.0) / (d->spheres_across - 1)) +
+                                              message_number((d->aspect_ratio - 1.0) / (d->spheres_across - 1)) +
                                               " thicknesses leaves gaps");
   } else if (const auto* c = std::get_if<CuboidShape>(&shape)) {
     const char* keys[3] = {"/spheres_x", "/spheres_y", "/spheres_z"};  // the JSON keys (jobs/documents/scene_json.cpp)
@@ -79,7 +73,7 @@ ProblemList shape_problems(const ShapeSpec& shape) {
     for (int k = 0; k < n && out.size() < 20; ++k) {
       const auto& m = u->members[k];
       const std::string p = "/members/" + std::to_string(k);
-      if (!(std::isfinite(m.radius) && m.radius > 0.0)) out.emplace_back(p + "/radius_rel", "must be > 0, got " + num(m.radius));
+      if (!(std::isfinite(m.radius) && m.radius > 0.0)) out.emplace_back(p + "/radius_rel", "must be > 0, got " + message_number(m.radius));
       if (!(std::isfinite(m.x) && std::isfinite(m.y) && std::isfinite(m.z)))
         out.emplace_back(p + "/offset_rel", "must be finite");
     }

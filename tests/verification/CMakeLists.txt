@@ -3,6 +3,8 @@ sievebench_add_test(verification_restitution_test LABELS verification SOURCES re
 sievebench_add_test(verification_friction_test LABELS verification SOURCES friction_test.cpp LIBS sievebench::solver)
 sievebench_add_test(verification_gaudin_test LABELS verification SOURCES gaudin_test.cpp LIBS sievebench::solver)
 sievebench_add_test(verification_lift_off_test LABELS verification SOURCES lift_off_test.cpp LIBS sievebench::solver)
+sievebench_add_test(verification_moving_deck_contact_test LABELS verification SOURCES moving_deck_contact_test.cpp
+                    LIBS sievebench::solver)
 sievebench_add_test(verification_run_bookkeeping_test LABELS verification SOURCES run_bookkeeping_test.cpp LIBS sievebench::solver)
 sievebench_add_test(verification_rigid_body_test LABELS verification SOURCES rigid_body_test.cpp LIBS sievebench::solver)
 sievebench_add_test(verification_clump_test LABELS verification SOURCES clump_test.cpp LIBS sievebench::solver)
