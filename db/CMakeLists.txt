@@ -3,6 +3,7 @@ add_library(sievebench_db STATIC
   migrations.cpp
   ownership.cpp
   sweep_store.cpp
+  settle_store.cpp
   job_queue.cpp
   job_listing.cpp
   result_store.cpp

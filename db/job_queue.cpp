@@ -5,6 +5,7 @@
 #include <string>
 
 #include "db/result_store.h"
+#include "db/settle_store.h"
 
 namespace sievebench::db {
 namespace {
@@ -80,20 +81,34 @@ std::vector<ReapedJob> reap_expired(Connection& c, double now) {
   return out;
 }
 
-std::optional<ClaimedJob> claim_next(Connection& c, const WorkerInfo& worker, double lease_s, double now) {
-  if (worker.worker_id.empty()) throw std::invalid_argument("worker_id must not be empty");
-  if (!(lease_s > 0)) throw std::invalid_argument("lease_s must be > 0");
-  ImmediateTransaction tx(c);
-  reap_in_transaction(c, now);
+namespace {
+
+// The job claim inside the caller's transaction (after the reap). `with_beds`: also jobs whose shared
+// settle is done (their bed is loaded into ClaimedJob::bed); otherwise only jobs that settle
+// themselves. Jobs whose settle is not done are never claimed.
+std::optional<ClaimedJob> claim_job_in_transaction(Connection& c, const WorkerInfo& worker, double lease_s, double now,
+                                                   bool with_beds) {
   std::optional<ClaimedJob> job;
+  std::optional<std::int64_t> settle_id;
   {
+    // One statement per variant (prepared once, cached). The shared-settle condition is a primary-key
+    // probe of settles per candidate row.
     auto claim = c.cached(
-        "UPDATE jobs SET state = 'running', attempt = attempt + 1, leased_by = ?1, leased_until = ?2 + ?3,"
-        " heartbeat_at = ?2, progress = 0"
-        " WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND run_after <= ?2"
-        "             ORDER BY priority DESC, id LIMIT 1)"
-        " RETURNING id, sweep_id, attempt, max_attempts, case_key, params_json, axes_json, seed,"
-        " time_limit_s, leased_until");
+        with_beds
+            ? "UPDATE jobs SET state = 'running', attempt = attempt + 1, leased_by = ?1, leased_until = ?2 + ?3,"
+              " heartbeat_at = ?2, progress = 0"
+              " WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND run_after <= ?2"
+              "             AND (settle_id IS NULL OR"
+              "                  (SELECT s.state FROM settles s WHERE s.id = jobs.settle_id) = 'done')"
+              "             ORDER BY priority DESC, id LIMIT 1)"
+              " RETURNING id, sweep_id, attempt, max_attempts, case_key, params_json, axes_json, seed,"
+              " time_limit_s, leased_until, settle_id"
+            : "UPDATE jobs SET state = 'running', attempt = attempt + 1, leased_by = ?1, leased_until = ?2 + ?3,"
+              " heartbeat_at = ?2, progress = 0"
+              " WHERE id = (SELECT id FROM jobs WHERE state = 'queued' AND run_after <= ?2 AND settle_id IS NULL"
+              "             ORDER BY priority DESC, id LIMIT 1)"
+              " RETURNING id, sweep_id, attempt, max_attempts, case_key, params_json, axes_json, seed,"
+              " time_limit_s, leased_until, settle_id");
     claim->bind_all(worker.worker_id, now, lease_s);
     if (claim->step()) {
       ClaimedJob j;
@@ -107,6 +122,7 @@ std::optional<ClaimedJob> claim_next(Connection& c, const WorkerInfo& worker, do
       j.seed = claim->column_int64(7);
       j.time_limit_s = claim->column_optional_double(8);
       j.leased_until = claim->column_double(9);
+      settle_id = claim->column_optional_int64(10);
       job = std::move(j);
       claim->run();
     }
@@ -123,9 +139,45 @@ std::optional<ClaimedJob> claim_next(Connection& c, const WorkerInfo& worker, do
     auto fm = c.cached("SELECT fit_models_json FROM sweeps WHERE id = ?1");
     fm->bind(1, job->sweep_id.value);
     if (fm->step()) job->fit_models_json = fm->column_text(0);
+    if (settle_id) {
+      auto bed = c.cached("SELECT group_hash, bed_text FROM settles WHERE id = ?1 AND state = 'done'");
+      bed->bind(1, *settle_id);
+      if (!bed->step()) throw DbError(1, "claim: the bed of job " + std::to_string(job->id.value) + " vanished");
+      job->bed = ClaimedJob::Bed{bed->column_text(0), bed->column_text(1)};
+    }
   }
+  return job;
+}
+
+void check_claim_arguments(const WorkerInfo& worker, double lease_s) {
+  if (worker.worker_id.empty()) throw std::invalid_argument("worker_id must not be empty");
+  if (!(lease_s > 0)) throw std::invalid_argument("lease_s must be > 0");
+}
+
+}  // namespace
+
+std::optional<ClaimedJob> claim_next(Connection& c, const WorkerInfo& worker, double lease_s, double now) {
+  check_claim_arguments(worker, lease_s);
+  ImmediateTransaction tx(c);
+  reap_in_transaction(c, now);
+  std::optional<ClaimedJob> job = claim_job_in_transaction(c, worker, lease_s, now, false);
   tx.commit();
   return job;
+}
+
+std::optional<ClaimedWork> claim_work(Connection& c, const WorkerInfo& worker, double lease_s, double now) {
+  check_claim_arguments(worker, lease_s);
+  ImmediateTransaction tx(c);
+  reap_in_transaction(c, now);
+  reap_expired_settles_in_transaction(c, now);
+  std::optional<ClaimedWork> out;
+  if (std::optional<ClaimedSettle> s = claim_settle_in_transaction(c, worker, lease_s, now)) {
+    out = std::move(*s);
+  } else if (std::optional<ClaimedJob> j = claim_job_in_transaction(c, worker, lease_s, now, true)) {
+    out = std::move(*j);
+  }
+  tx.commit();
+  return out;
 }
 
 bool heartbeat(Connection& c, JobId job, int attempt, std::string_view worker_id, double lease_s,
@@ -253,6 +305,17 @@ std::int64_t requeue(Connection& c, const RequeueFilter& f, double now) {
   s->bind_all(json_array(f.states), opt_id(f.sweep), cls, ids, f.attempts_budget, now);
   s->run();
   const std::int64_t n = c.changes();
+  if (n > 0) {
+    // A requeued job whose shared settle failed: the settle is queued again with the same budget, so
+    // that no queued job waits on a bed that will never exist (db/settle_store.h).
+    auto settles = c.cached(
+        "UPDATE settles SET state = 'queued', failure_class = NULL, last_error = NULL, finished_at = NULL,"
+        " run_after = ?2, max_attempts = attempt + coalesce(?1, (SELECT max(sw.max_attempts) FROM jobs j"
+        " JOIN sweeps sw ON sw.id = j.sweep_id WHERE j.settle_id = settles.id))"
+        " WHERE state = 'failed' AND EXISTS (SELECT 1 FROM jobs j WHERE j.settle_id = settles.id AND j.state = 'queued')");
+    settles->bind_all(f.attempts_budget, now);
+    settles->run();
+  }
   tx.commit();
   return n;
 }

@@ -28,7 +28,16 @@ namespace sievebench::db {
 // Reaps expired leases (see reap_expired), then atomically claims the queued job with the highest
 // priority (ties: lowest id) whose run_after <= now, increments its attempt, leases it to
 // `worker.worker_id` until now + lease_s and opens its attempts row. nullopt if nothing is ready.
+// Jobs that start from a shared bed (jobs.settle_id, db/settle_store.h) are not claimed here: this is
+// the claim of backends that do not run shared settles (Slurm).
 std::optional<ClaimedJob> claim_next(Connection& c, const WorkerInfo& worker, double lease_s, double now);
+
+// The claim of a local worker, in one transaction: reaps expired job and settle leases, then claims
+// a queued shared settle that a queued job waits for (db/settle_store.h) if there is one, else the
+// next job as claim_next does, including jobs whose shared settle is done (ClaimedJob::bed carries
+// the bed). A job whose settle is not done is never claimed: it waits (queued) for its bed, or fails
+// with its settle.
+std::optional<ClaimedWork> claim_work(Connection& c, const WorkerInfo& worker, double lease_s, double now);
 
 // Jobs running with leased_until < now: the open attempt is closed as failed/lease_expired; the job
 // goes back to queued if attempt < max_attempts, else to failed (failure_class lease_expired).
@@ -62,6 +71,7 @@ bool release(Connection& c, JobId job, int attempt, std::string_view worker_id, 
 // Re-queues jobs matching the filter (states failed/cancelled/done only; running and queued jobs
 // are never touched). Each gets a fresh budget: max_attempts = attempt + budget, failure fields
 // cleared, run_after = now. Attempt rows stay; a done job's run stays until its rerun completes.
+// A requeued job whose shared settle failed queues that settle again (budget as for the jobs).
 // Returns the number of jobs requeued. std::invalid_argument for a state outside the allowed set.
 std::int64_t requeue(Connection& c, const RequeueFilter& filter, double now);
 

@@ -357,9 +357,48 @@ std::string failure_vocabulary_sql() {
   return sql;
 }
 
+// Shared settle (jobs/documents/settle_group.h, docs/shared-settle.md): a sweep with "settle": "shared"
+// settles once per packing group. A settles row is the settle of one group (group_hash: the hash of
+// the scene without the fields the settle does not read), a unit of work with its own lease, attempts
+// and failure like a job; its bed (solver/saved_state.h text) is stored here once it is done. A job of
+// such a sweep names its settle (jobs.settle_id) and is not claimable before the bed exists; its run
+// records the group it started from (runs.settle_group, NULL for a job that settled itself).
+constexpr std::string_view kSharedSettle = R"sql(
+CREATE TABLE settles (
+  id INTEGER PRIMARY KEY,
+  group_hash TEXT NOT NULL UNIQUE CHECK (length(group_hash) > 0),
+  scene_json TEXT NOT NULL CHECK (json_valid(scene_json)),
+  state TEXT NOT NULL DEFAULT 'queued' CHECK (state IN ('queued', 'running', 'done', 'failed')),
+  attempt INTEGER NOT NULL DEFAULT 0 CHECK (attempt >= 0),
+  max_attempts INTEGER NOT NULL DEFAULT 3 CHECK (max_attempts >= 1),
+  time_limit_s REAL CHECK (time_limit_s IS NULL OR time_limit_s > 0),
+  run_after REAL NOT NULL DEFAULT 0,
+  leased_by TEXT,
+  leased_until REAL,
+  heartbeat_at REAL,
+  failure_class TEXT REFERENCES failure_classes(name),
+  last_error TEXT,
+  bed_text TEXT,
+  bed_sha TEXT,
+  solver_version TEXT,
+  settle_wall_s REAL,
+  settle_cpu_s REAL,
+  settle_steps INTEGER,
+  created_at REAL NOT NULL,
+  finished_at REAL,
+  CHECK ((state = 'done') = (bed_text IS NOT NULL))
+) STRICT;
+CREATE INDEX settles_ready ON settles (state, run_after);
+CREATE INDEX settles_lease ON settles (leased_until) WHERE state = 'running';
+ALTER TABLE jobs ADD COLUMN settle_id INTEGER REFERENCES settles(id);
+CREATE INDEX jobs_settle ON jobs (settle_id, state) WHERE settle_id IS NOT NULL;
+ALTER TABLE runs ADD COLUMN settle_group TEXT;
+)sql";
+
 const std::vector<std::string_view>& scripts() {
   static const std::string failure_vocabulary = failure_vocabulary_sql();
-  static const std::vector<std::string_view> all{kV1, kHardening, kParameterSpreadView, failure_vocabulary};
+  static const std::vector<std::string_view> all{kV1, kHardening, kParameterSpreadView, failure_vocabulary,
+                                                     kSharedSettle};
   return all;
 }
 

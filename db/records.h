@@ -40,6 +40,11 @@ enum class JobState { queued, running, done, failed, cancelled };
 inline constexpr std::array<std::string_view, 5> kJobStateNames{"queued", "running", "done", "failed",
                                                                 "cancelled"};
 
+// A shared settle (db/settle_store.h): queued -> running -> done | failed (the group's jobs fail with it); failed -> queued when a
+// dependent job is requeued or submitted again.
+enum class SettleState { queued, running, done, failed };
+inline constexpr std::array<std::string_view, 4> kSettleStateNames{"queued", "running", "done", "failed"};
+
 // Why an attempt ended unsuccessfully: the one failure vocabulary of every backend (local workers,
 // the process pool, Slurm). kFailureClasses is its only definition: the names the database stores,
 // what each means, and whether a failure of that class is retried automatically while attempts
@@ -107,6 +112,7 @@ inline constexpr std::array<std::string_view, 5> kAttemptOutcomeNames{"running",
                                                                       "cancelled"};
 
 constexpr std::string_view to_string(JobState s) { return kJobStateNames[static_cast<std::size_t>(s)]; }
+constexpr std::string_view to_string(SettleState s) { return kSettleStateNames[static_cast<std::size_t>(s)]; }
 constexpr std::string_view to_string(FailureClass f) { return kFailureClassNames[static_cast<std::size_t>(f)]; }
 constexpr std::string_view to_string(AttemptOutcome o) {
   return kAttemptOutcomeNames[static_cast<std::size_t>(o)];
@@ -124,6 +130,9 @@ constexpr std::optional<E> parse_enum(const std::array<std::string_view, N>& nam
 
 constexpr std::optional<JobState> parse_job_state(std::string_view t) {
   return detail::parse_enum<JobState>(kJobStateNames, t);
+}
+constexpr std::optional<SettleState> parse_settle_state(std::string_view t) {
+  return detail::parse_enum<SettleState>(kSettleStateNames, t);
 }
 constexpr std::optional<FailureClass> parse_failure_class(std::string_view t) {
   return detail::parse_enum<FailureClass>(kFailureClassNames, t);
@@ -153,6 +162,16 @@ struct NewJob {
   std::string axes_json = "{}";  // {"<json pointer>": value} of the swept values
   std::int64_t seed = 0;         // the scene's run.seed (stored as signed 64-bit)
   std::optional<int> priority;   // default: the sweep's priority
+  // Shared settle: the packing group whose bed the job starts from (a NewSettle of the same submit,
+  // or a settles row already stored); empty: the job settles itself.
+  std::string settle_group;
+};
+
+// The settle of one packing group (db/settle_store.h): `scene_json` is the canonical scene the
+// settle runs (one member of the group, jobs/documents/settle_group.h).
+struct NewSettle {
+  std::string group_hash;
+  std::string scene_json;
 };
 
 struct SubmitResult {
@@ -193,7 +212,54 @@ struct ClaimedJob {
   std::optional<double> time_limit_s;
   double leased_until = 0.0;
   std::string fit_models_json;  // from the sweep
+  // Shared settle: the bed the run starts from (the group's settles row, done); nullopt: the job
+  // settles itself.
+  struct Bed {
+    std::string group_hash;
+    std::string text;  // solver/saved_state.h format, phase settle
+  };
+  std::optional<Bed> bed;
 };
+
+// ---- shared settle (db/settle_store.h) ------------------------------------------------------------
+
+struct SettleId {
+  std::int64_t value = 0;
+  auto operator<=>(const SettleId&) const = default;
+};
+
+
+struct ClaimedSettle {
+  SettleId id;
+  std::string group_hash, scene_json;
+  int attempt = 0;  // the fence token with worker_id, as for jobs
+  int max_attempts = 0;
+  std::optional<double> time_limit_s;
+  double leased_until = 0.0;
+};
+
+// What a finished settle stores.
+struct SettleBed {
+  std::string text;  // the saved bed (solver/saved_state.h)
+  std::string sha;   // SHA-256 of text (hex)
+  std::string solver_version;
+  double wall_s = 0.0, cpu_s = 0.0;
+  std::int64_t steps = 0;
+};
+
+struct SettleRow {
+  SettleId id;
+  std::string group_hash, scene_json;
+  SettleState state = SettleState::queued;
+  int attempt = 0, max_attempts = 0;
+  std::optional<std::string> leased_by, failure_class, last_error, bed_sha;
+  std::optional<double> leased_until, settle_wall_s, settle_cpu_s, finished_at;
+  std::optional<std::int64_t> settle_steps;
+  std::int64_t n_jobs = 0;  // jobs that start from this bed
+};
+
+// A claim of a worker: a job or a settle (db::claim_work).
+using ClaimedWork = std::variant<ClaimedJob, ClaimedSettle>;
 
 struct ReapedJob {
   JobId id;
@@ -356,6 +422,7 @@ struct RunRecord {
   std::optional<int> instability_particle_id;
   std::optional<std::string> instability_cause;
   std::string diagnostics_json = "{}";  // anything else, free-form object
+  std::optional<std::string> settle_group;  // shared settle: the group whose bed the run started from
   std::vector<ClassRecord> classes;
   std::vector<SampleRecord> samples;
   std::vector<PassageRecord> passages;

@@ -138,16 +138,16 @@ RunId insert_run_rows(Connection& c, JobId job, int attempt, const RunRecord& ru
         " n_particles, settle_wall_s, settle_cpu_s, vibrate_wall_s, vibrate_cpu_s, wall_time_s, cpu_time_s,"
         " particle_steps, particle_steps_per_s, n_steps, settle_steps, dt_s, min_contact_time_s,"
         " max_overlap_ratio, pass_plane_z_m, neighbor_rebuilds, neighbor_skin_m, instability_t_s,"
-        " instability_particle_id, instability_cause, diagnostics_json, created_at)"
+        " instability_particle_id, instability_cause, diagnostics_json, created_at, settle_group)"
         " SELECT ?1, ?2, ?3, ?4, j.case_key, j.seed, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17,"
-        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28 FROM jobs j WHERE j.id = ?1");
+        " ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26, ?27, ?28, ?29 FROM jobs j WHERE j.id = ?1");
     ins->bind_all(job.value, attempt, run.solver_version, run.git_hash, run.stop_reason,
                   static_cast<std::int64_t>(run.classes.size()), n_particles, run.settle_wall_s, run.settle_cpu_s,
                   run.vibrate_wall_s, run.vibrate_cpu_s, run.wall_time_s, run.cpu_time_s, run.particle_steps,
                   run.particle_steps_per_s, run.n_steps, run.settle_steps, run.dt_s, run.min_contact_time_s,
                   run.max_overlap_ratio, run.pass_plane_z_m, run.neighbor_rebuilds, run.neighbor_skin_m,
                   run.instability_t_s, run.instability_particle_id, run.instability_cause, run.diagnostics_json,
-                  now);
+                  now, run.settle_group);
     ins->run();  // no RETURNING: in SQLite 3.40 it buffers the row in a temporary B-tree
     if (c.changes() != 1) throw DbError(1, "insert_run_rows: job " + std::to_string(job.value) + " does not exist");
     id = RunId{c.last_insert_rowid()};

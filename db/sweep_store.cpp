@@ -4,6 +4,8 @@
 #include <string>
 #include <unordered_set>
 
+#include "db/settle_store.h"
+
 namespace sievebench::db {
 namespace {
 
@@ -24,7 +26,12 @@ SweepRow read_sweep(Statement& s) {
   return r;
 }
 
-void validate(const SweepSpec& sweep, const std::vector<NewJob>& jobs) {
+void validate(const SweepSpec& sweep, const std::vector<NewJob>& jobs, const std::vector<NewSettle>& settles) {
+  std::unordered_set<std::string_view> groups;
+  for (const NewSettle& s : settles) {
+    if (s.group_hash.empty()) throw std::invalid_argument("settle: group_hash must not be empty");
+    groups.insert(s.group_hash);
+  }
   if (sweep.name.empty()) throw std::invalid_argument("/name: sweep name must not be empty");
   if (sweep.max_attempts < 1) throw std::invalid_argument("/max_attempts: must be >= 1");
   std::unordered_set<std::string_view> keys;
@@ -32,6 +39,10 @@ void validate(const SweepSpec& sweep, const std::vector<NewJob>& jobs) {
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     if (jobs[i].case_key.empty()) {
       throw std::invalid_argument("job " + std::to_string(i) + ": case_key must not be empty");
+    }
+    if (!jobs[i].settle_group.empty() && groups.count(jobs[i].settle_group) == 0) {
+      throw std::invalid_argument("job " + std::to_string(i) + ": settle group " + jobs[i].settle_group +
+                                  " is not among the sweep's settles");
     }
     if (!keys.insert(jobs[i].case_key).second) {
       throw std::invalid_argument("job " + std::to_string(i) + ": duplicate case_key " + jobs[i].case_key);
@@ -42,8 +53,8 @@ void validate(const SweepSpec& sweep, const std::vector<NewJob>& jobs) {
 }  // namespace
 
 SubmitResult insert_sweep(Connection& c, const SweepSpec& sweep, const std::vector<NewJob>& jobs, double now,
-                          const std::optional<SweepUpdate>& update) {
-  validate(sweep, jobs);
+                          const std::optional<SweepUpdate>& update, const std::vector<NewSettle>& settles) {
+  validate(sweep, jobs, settles);
   ImmediateTransaction tx(c);
   SubmitResult res;
   {
@@ -84,13 +95,21 @@ SubmitResult insert_sweep(Connection& c, const SweepSpec& sweep, const std::vect
       upd->run();
     }
   }
+  upsert_settles_in_transaction(c, settles, max_attempts, time_limit_s, now);
   auto job = c.cached(
       "INSERT INTO jobs (sweep_id, case_key, params_json, axes_json, seed, priority, max_attempts, time_limit_s,"
-      " created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9) ON CONFLICT(sweep_id, case_key) DO NOTHING");
+      " created_at, settle_id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"
+      " ON CONFLICT(sweep_id, case_key) DO NOTHING");
   for (const NewJob& j : jobs) {
+    std::optional<std::int64_t> settle_id;
+    if (!j.settle_group.empty()) {
+      const std::optional<SettleId> id = settle_id_in_transaction(c, j.settle_group);
+      if (!id) throw DbError(1, "settle group " + j.settle_group + " vanished during insert");
+      settle_id = id->value;
+    }
     job->reset();
     job->bind_all(res.sweep_id.value, j.case_key, j.params_json, j.axes_json, j.seed, j.priority.value_or(priority),
-                  max_attempts, time_limit_s, now);
+                  max_attempts, time_limit_s, now, settle_id);
     job->run();
     if (c.changes() == 1) {
       ++res.n_new;

@@ -36,8 +36,12 @@ struct SweepUpdate {
 // Validation (all jobs are checked before anything is written; std::invalid_argument naming the
 // job index and field): non-empty name and case keys, max_attempts >= 1, no duplicate case_key
 // within `jobs`. JSON validity is enforced by the schema (DbError, transaction rolled back).
+// Shared settle: `settles` are the packing groups the jobs name (NewJob::settle_group; every named
+// group must be among them), stored in the same transaction (db/settle_store.h
+// upsert_settles_in_transaction: a group stored before keeps its row and bed).
 SubmitResult insert_sweep(Connection& c, const SweepSpec& sweep, const std::vector<NewJob>& jobs, double now,
-                          const std::optional<SweepUpdate>& update = std::nullopt);
+                          const std::optional<SweepUpdate>& update = std::nullopt,
+                          const std::vector<NewSettle>& settles = {});
 
 std::optional<SweepRow> find_sweep(Connection& c, std::string_view name);
 std::optional<SweepRow> get_sweep(Connection& c, SweepId id);
