@@ -44,6 +44,7 @@ add_library(sievebench_jobs_documents STATIC
   documents/liggghts_export.cpp
   documents/packing_csv.cpp
   documents/scene_json.cpp
+  documents/settle_group.cpp
   documents/sweep_spec.cpp)
 target_link_libraries(sievebench_jobs_documents
   PUBLIC sievebench_jobs_io sievebench::solver sievebench::fitting sievebench::db
@@ -81,6 +82,7 @@ add_library(sievebench_jobs_execution STATIC
   execution/fake_run.cpp
   execution/pool.cpp
   execution/service.cpp
+  execution/shared_settle.cpp
   execution/submit.cpp
   execution/worker.cpp)
 target_link_libraries(sievebench_jobs_execution

@@ -18,9 +18,18 @@ std::string stop_reason_keyword(solver::StopReason reason) {
   return "completed";
 }
 
+std::string solver_version_text(std::string_view solver) {
+  std::string out(kVersion);
+  if (solver != "dem") {
+    out += '+';
+    out += solver;
+  }
+  return out;
+}
+
 db::RunRecord to_run_record(const solver::RunResult& result, const RunProvenance& provenance) {
   db::RunRecord r;
-  r.solver_version = std::string(kVersion) + (provenance.solver == "dem" ? "" : "+" + provenance.solver);
+  r.solver_version = solver_version_text(provenance.solver);
   r.git_hash = kGitHash;
   r.stop_reason = stop_reason_keyword(result.stop_reason);
   const solver::Diagnostics& d = result.diagnostics;

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "db/records.h"
 #include "solver/result.h"
@@ -24,7 +25,10 @@ struct RunProvenance {
 // Keyword the runs table stores for a stop reason ("completed", "unstable", "stopped_by_hook").
 std::string stop_reason_keyword(solver::StopReason reason);
 
-// Maps every field; solver_version = sievebench::kVersion (+ "+<solver>" for a test double),
+// sievebench::kVersion, + "+<solver>" for a test double (RunProvenance::solver other than "dem").
+std::string solver_version_text(std::string_view solver);
+
+// Maps every field; solver_version = solver_version_text(provenance.solver),
 // git_hash = sievebench::kGitHash, diagnostics_json =
 // {"case_key", "seed", "solver", "worker_id", "n_passages", "n_samples"}. Throws
 // std::invalid_argument if the result is inconsistent (no classes, a sample without one mass and

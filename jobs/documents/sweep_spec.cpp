@@ -15,6 +15,8 @@
 #include "jobs/io/json_reader.h"
 #include "jobs/io/json_text.h"
 #include "jobs/documents/scene_json.h"
+#include "jobs/documents/settle_group.h"
+#include "solver/deck/deck_motion.h"
 #include "solver/sanity.h"
 
 namespace sievebench::jobs {
@@ -539,6 +541,15 @@ SweepSpec parse_sweep(const nlohmann::json& document, const std::filesystem::pat
   spec.max_attempts = static_cast<int>(root.integer("max_attempts", 1, 100).value_or(spec.max_attempts));
   spec.time_limit_s = root.number("time_limit_s", kPositive);
   spec.fit_models = read_fit_models(r, root);
+  if (auto settle = root.string("settle")) {
+    if (const std::optional<SettleMode> m = parse_settle_mode(*settle)) {
+      spec.settle = *m;
+    } else {
+      std::string known;
+      for (const SettleModeRow& row : kSettleModes) known += (known.empty() ? "\"" : ", \"") + std::string(row.keyword) + "\"";
+      r.add("/settle", "unknown settle \"" + *settle + "\"; expected one of: " + known);
+    }
+  }
   root.finish();
 
   for (AxisDraft& axis : axes) spec.axes.push_back({axis.path, std::move(axis.values)});
@@ -600,10 +611,19 @@ std::vector<JobSpec> expand(const SweepSpec& sweep) {
     }
     std::vector<std::string> warnings;
     for (const solver::Problem& w : solver::sanity_warnings(scene)) warnings.push_back(w.pointer + ": " + w.message);
+    if (sweep.settle == SettleMode::shared) {
+      const std::vector<solver::Problem> shared = shared_settle_problems(scene);
+      for (const Problem& problem : shared) problems.push_back({problem.pointer, problem.message, context});
+      if (!shared.empty()) continue;
+    }
     for (std::uint64_t seed : sweep.seeds) {
       scene.run.seed = seed;
       const json canonical = scene_to_json(scene);
-      JobSpec job{canonical_dump(canonical), axes, seed, case_key(canonical, seed), warnings};
+      JobSpec job{canonical_dump(canonical), axes, seed, case_key(canonical, seed), warnings, {}, 0.0};
+      if (sweep.settle == SettleMode::shared) {
+        job.settle_group = settle_group_key(canonical);
+        job.peak_deck_speed_m_s = solver::peak_deck_speed(scene.motion);
+      }
       const std::string here = context + " seed " + std::to_string(seed);
       auto [it, inserted] = context_of_key.emplace(job.case_key, here);
       if (!inserted) {
@@ -629,6 +649,9 @@ nlohmann::json resolved_document(const SweepSpec& sweep) {
               {"max_attempts", sweep.max_attempts},
               {"fit_models", sweep.fit_models}};
   if (sweep.time_limit_s) doc["time_limit_s"] = *sweep.time_limit_s;
+  // Written only when shared, so that the resolved spec (and spec_sha) of every other sweep stays
+  // what older versions stored.
+  if (sweep.settle != SettleMode::own) doc["settle"] = keyword_of(sweep.settle);
   return doc;
 }
 
@@ -650,7 +673,26 @@ db::NewJob to_new_job(const JobSpec& job) {
   record.params_json = job.scene_json;
   record.axes_json = job.axes.dump();
   record.seed = static_cast<std::int64_t>(job.seed);
+  record.settle_group = job.settle_group;
   return record;
+}
+
+std::vector<db::NewSettle> settle_records(const std::vector<JobSpec>& jobs) {
+  std::vector<db::NewSettle> out;
+  std::map<std::string, std::pair<std::size_t, double>> at;  // group -> (index in out, its peak deck speed)
+  for (const JobSpec& job : jobs) {
+    if (job.settle_group.empty()) continue;
+    const auto [it, inserted] = at.emplace(job.settle_group, std::make_pair(out.size(), job.peak_deck_speed_m_s));
+    if (inserted) {
+      out.push_back({job.settle_group, job.scene_json});
+    } else if (job.peak_deck_speed_m_s < it->second.second) {
+      // The member with the lowest deck speed has the lowest speed limit (solver/engine.h: the
+      // particles, deck and gravity are the group's): a settle it passes, every member passes.
+      out[it->second.first].scene_json = job.scene_json;
+      it->second.second = job.peak_deck_speed_m_s;
+    }
+  }
+  return out;
 }
 
 }  // namespace sievebench::jobs

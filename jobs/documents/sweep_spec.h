@@ -15,7 +15,11 @@
 //                                                       default: the base scene's /run/seed
 //     "priority": 0, "max_attempts": 3,                 optional (max_attempts >= 1)
 //     "time_limit_s": 600,                              optional (absent: no wall-time limit)
-//     "fit_models": ["first_order", ...] | "all" }      optional, default "all"
+//     "fit_models": ["first_order", ...] | "all",       optional, default "all"
+//     "settle": "own" | "shared" }                      optional, default own (each job settles itself);
+//                                                       shared: one settle per packing group, every job
+//                                                       of the group starts from its bed
+//                                                       (jobs/documents/settle_group.h, docs/shared-settle.md)
 //
 // Axis paths (RFC 6901) point into the FULLY DEFAULTED base scene (scene_to_json of the parsed base),
 // so a key the user left at its default (e.g. /deck/inclination_deg) can be swept. A path may also
@@ -40,6 +44,7 @@
 #include <nlohmann/json.hpp>
 
 #include "db/records.h"
+#include "jobs/documents/settle_group.h"
 #include "jobs/io/problem.h"
 
 namespace sievebench::jobs {
@@ -67,6 +72,7 @@ struct SweepSpec {
   int max_attempts = 3;
   std::optional<double> time_limit_s;
   std::vector<std::string> fit_models;  // explicit model keywords ("all" resolved)
+  SettleMode settle = SettleMode::own;
 };
 
 struct JobSpec {
@@ -75,6 +81,10 @@ struct JobSpec {
   std::uint64_t seed = 0;
   std::string case_key;     // case_key(canonical scene, seed)
   std::vector<std::string> warnings;  // solver::sanity_warnings of the scene, "<pointer>: <message>"
+  // "settle": "shared": settle_group_key of the scene (jobs/documents/settle_group.h) and the peak
+  // deck speed of its motion (which member settles for the group); empty / 0 otherwise.
+  std::string settle_group;
+  double peak_deck_speed_m_s = 0.0;
 };
 
 // Reads and checks a sweep document; `base_dir` resolves base_file and CSV packings. Throws
@@ -85,7 +95,8 @@ SweepSpec parse_sweep(const nlohmann::json& document, const std::filesystem::pat
 // Every job of the sweep, in the documented order. Each expanded scene is parsed and validated
 // (solver::validate included); problems are collected over all cases and thrown together as
 // ProblemsError, each with context "case <i> <axes>" and the pointer into that case's scene.
-// Two cases with the same scene and seed are a problem too.
+// Two cases with the same scene and seed are a problem too. With "settle": "shared", a scene that
+// cannot share its settle (shared_settle_problems) is a problem of its case.
 std::vector<JobSpec> expand(const SweepSpec& sweep);
 
 // Number of grid/zip points (without seeds); std::overflow_error if it does not fit in size_t
@@ -101,7 +112,8 @@ std::string_view keyword_of(SweepMode mode);
 // The resolved sweep document: a valid sweep document that pins everything the sweep's jobs depend
 // on, independent of files and defaults: {"name", "base": <canonical base scene, CSV packing
 // inline>, "axes": [{"path", "values": [...]}] (generated values written out), "mode", "seeds":
-// [...], "priority", "max_attempts", "time_limit_s" (when set), "fit_models": [...]}.
+// [...], "priority", "max_attempts", "time_limit_s" (when set), "fit_models": [...], "settle" (when
+// shared)}.
 // parse_sweep(resolved_document(s)) gives s again (same jobs, same resolved document).
 nlohmann::json resolved_document(const SweepSpec& sweep);
 
@@ -110,5 +122,8 @@ nlohmann::json resolved_document(const SweepSpec& sweep);
 // of the sweep behind its name (jobs/execution/submit.h).
 db::SweepSpec to_sweep_record(const SweepSpec& sweep);
 db::NewJob to_new_job(const JobSpec& job);
+// One settle per packing group of `jobs` ("settle": "shared"), in order of first appearance; each
+// runs the scene of the group's member with the lowest peak deck speed (the first of equals).
+std::vector<db::NewSettle> settle_records(const std::vector<JobSpec>& jobs);
 
 }  // namespace sievebench::jobs

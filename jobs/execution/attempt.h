@@ -6,6 +6,9 @@
 // its stop probe) and stores; `run-task` on a Slurm node (slurm/run_task.h) writes the outcome as
 // files that the service ingests with store_attempt like the worker does.
 //
+// Shared settle (docs/shared-settle.md): run_settle_attempt is the attempt of a group's settle; a
+// job with AttemptContext::bed starts its vibrated stage from that bed instead of settling.
+//
 // Failure classes (db/records.h kFailureClasses) and messages, identical on every backend:
 //   invalid_scene  the scene was rejected by parse/validation, by the solver (SceneError: its problems
 //                  one per line), or by the resolution ("resolution: ..."); not retried
@@ -68,6 +71,9 @@ struct AttemptContext {
   std::int64_t progress_every_steps = 200;  // RunHooks::progress_every_steps
   std::string db_path;                      // for a stored study; empty where the database is out of reach
   ResolutionCache* resolutions = nullptr;   // null: no reuse between attempts
+  // Shared settle: the bed the job starts from (with_shared_bed, jobs/execution/shared_settle.h);
+  // null: the job settles itself.
+  const db::ClaimedJob::Bed* bed = nullptr;
 };
 
 struct AttemptRun {
@@ -87,6 +93,19 @@ using AttemptOutcome = std::variant<AttemptRun, AttemptFailure, AttemptStopped>;
 
 // Runs one attempt. Never throws (every exception is a classified failure).
 AttemptOutcome run_attempt(std::string_view scene_json, const AttemptContext& context);
+
+// One attempt of a shared settle (db/settle_store.h): the scene's settle stage, its bed taken when
+// settling ends (solver::RunHooks::on_state), the run stopped one vibrated step later. Failures and
+// stops as for run_attempt, plus: invalid_scene for a scene that cannot share its settle
+// (shared_settle_problems), unstable "during the settle: ...", and error (not retried) for a bed
+// that cannot be shared (unshareable_bed). Never throws.
+struct SettleRun {
+  std::string text;  // the bed, solver/saved_state.h format
+  double wall_s = 0.0, cpu_s = 0.0;  // of the settle stage (solver Diagnostics)
+  std::int64_t steps = 0;
+};
+using SettleOutcome = std::variant<SettleRun, AttemptFailure, AttemptStopped>;
+SettleOutcome run_settle_attempt(std::string_view scene_json, const AttemptContext& context);
 
 // The run record to store: to_run_record (jobs/documents/convert.h) with the resolution record, if
 // any, as diagnostics_json["resolution"].

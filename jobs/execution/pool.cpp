@@ -12,6 +12,7 @@
 
 #include "db/fit_store.h"
 #include "db/job_queue.h"
+#include "db/settle_store.h"
 #include "db/sqlite.h"
 #include "jobs/io/child_process.h"
 #include "jobs/io/clock.h"
@@ -101,6 +102,12 @@ ExecutionStatus LocalProcessBackend::on_exit(Child& child, int wait_status) {
         if (db::fail(c, j.id, j.attempt, worker_id, report, clock.now_s())) {
           st.failed_jobs.push_back(j.id);
           st.message += "; job " + std::to_string(j.id.value) + " attempt " + std::to_string(j.attempt) +
+                        " recorded as " + std::string(db::to_string(report.failure_class));
+        }
+      }
+      for (const db::SettleLease& l : db::settles_leased_by(c, worker_id)) {
+        if (db::fail_settle(c, l.id, l.attempt, worker_id, report, clock.now_s())) {
+          st.message += "; shared settle " + std::to_string(l.id.value) + " attempt " + std::to_string(l.attempt) +
                         " recorded as " + std::string(db::to_string(report.failure_class));
         }
       }

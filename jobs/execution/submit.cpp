@@ -298,7 +298,7 @@ SubmitReport submit_sweep(const nlohmann::json& document, const std::filesystem:
   db::migrate(c);
   db::SubmitResult res;
   try {
-    res = db::insert_sweep(c, record, jobs, clock.now_s(), plan.update);
+    res = db::insert_sweep(c, record, jobs, clock.now_s(), plan.update, settle_records(plan.jobs));
   } catch (const db::SweepConflictError& e) {
     throw one_problem("/name", e.what());
   }

@@ -16,7 +16,9 @@
 #include "db/job_queue.h"
 #include "db/sweep_store.h"
 #include "db/migrations.h"
+#include "db/settle_store.h"
 #include "jobs/analysis/fit_stage.h"
+#include "jobs/io/canonical.h"
 
 namespace sievebench::jobs {
 namespace {
@@ -94,25 +96,74 @@ JobReport Worker::finish_failed(const db::ClaimedJob& job, db::FailureClass cls,
   return rep;
 }
 
-JobReport Worker::process_job(const db::ClaimedJob& job) {
-  const double start_s = clock_.now_s();
-  double next_heartbeat_s = start_s + o_.lease_s / 3.0;
+SettleReport Worker::process_settle(const db::ClaimedSettle& settle) {
+  SettleReport rep;
+  rep.settle = settle.id;
+  rep.group_hash = settle.group_hash;
+  rep.attempt = settle.attempt;
+  const AttemptContext ctx = attempt_context(settle.time_limit_s, [&](const solver::Progress&, double now) {
+    return db::heartbeat_settle(c_, settle.id, settle.attempt, o_.identity.worker_id, o_.lease_s, now);
+  });
+  SettleOutcome outcome = run_settle_attempt(settle.scene_json, ctx);
+  try {
+    std::visit(
+        [&](auto& o) {
+          using T = std::decay_t<decltype(o)>;
+          if constexpr (std::is_same_v<T, SettleRun>) {
+            db::SettleBed bed;
+            bed.text = std::move(o.text);
+            bed.sha = sha256_hex(bed.text);
+            bed.solver_version = solver_version_text(o_.solver_name);
+            bed.wall_s = o.wall_s;
+            bed.cpu_s = o.cpu_s;
+            bed.steps = o.steps;
+            rep.outcome = db::complete_settle(c_, settle.id, settle.attempt, o_.identity.worker_id, bed, clock_.now_s())
+                              ? JobOutcome::done
+                              : JobOutcome::lease_lost;
+          } else if constexpr (std::is_same_v<T, AttemptFailure>) {
+            rep.message = o.message;
+            rep.failure_class = o.failure_class;
+            db::FailureReport f;
+            f.failure_class = o.failure_class;
+            f.message = o.message;
+            f.retryable = o.retryable;
+            f.retry_delay_s = o_.retry_delay_s;
+            const auto state = db::fail_settle(c_, settle.id, settle.attempt, o_.identity.worker_id, f, clock_.now_s());
+            rep.outcome = !state                               ? JobOutcome::lease_lost
+                          : *state == db::SettleState::queued ? JobOutcome::requeued
+                                                              : JobOutcome::failed;
+          } else {
+            rep.outcome = o.kind == StopRequest::Kind::release &&
+                                  db::release_settle(c_, settle.id, settle.attempt, o_.identity.worker_id, clock_.now_s())
+                              ? JobOutcome::released
+                              : JobOutcome::lease_lost;
+          }
+        },
+        outcome);
+  } catch (const std::exception& e) {
+    // The lease expires and another worker settles again.
+    rep.outcome = JobOutcome::abandoned;
+    rep.message += (rep.message.empty() ? "" : "; ") + std::string("recording the settle failed: ") + e.what();
+  }
+  return rep;
+}
+
+AttemptContext Worker::attempt_context(std::optional<double> time_limit_s, LeaseRenewal renew) {
   AttemptContext ctx;
   ctx.run = run_;
   ctx.clock = &clock_;
-  ctx.time_limit_s = job.time_limit_s ? job.time_limit_s : o_.default_time_limit_s;
+  ctx.time_limit_s = time_limit_s ? time_limit_s : o_.default_time_limit_s;
   ctx.progress_every_steps = o_.progress_every_steps;
   ctx.db_path = c_.path();
   ctx.resolutions = &resolutions_;
   // Shutdown requests and the fenced heartbeat (every lease_s / 3 of Clock time).
-  ctx.stop = [&](const solver::Progress& p) -> std::optional<StopRequest> {
+  ctx.stop = [this, renew = std::move(renew), next_heartbeat_s = clock_.now_s() + o_.lease_s / 3.0](
+                 const solver::Progress& p) mutable -> std::optional<StopRequest> {
     if (stop_requested()) return StopRequest{StopRequest::Kind::release, "released on shutdown"};
     const double now = clock_.now_s();
     if (now >= next_heartbeat_s) {
       try {
-        if (!db::heartbeat(c_, job.id, job.attempt, o_.identity.worker_id, o_.lease_s, p.fraction, now)) {
-          return StopRequest{StopRequest::Kind::lease_lost, "lease lost (reclaimed or cancelled)"};
-        }
+        if (!renew(p, now)) return StopRequest{StopRequest::Kind::lease_lost, "lease lost (reclaimed or cancelled)"};
         next_heartbeat_s = now + o_.lease_s / 3.0;
       } catch (const db::DbError&) {
         // Transient (e.g. busy beyond the timeout): the lease still has 2/3 of its length left;
@@ -121,6 +172,14 @@ JobReport Worker::process_job(const db::ClaimedJob& job) {
     }
     return std::nullopt;
   };
+  return ctx;
+}
+
+JobReport Worker::process_job(const db::ClaimedJob& job) {
+  AttemptContext ctx = attempt_context(job.time_limit_s, [&](const solver::Progress& p, double now) {
+    return db::heartbeat(c_, job.id, job.attempt, o_.identity.worker_id, o_.lease_s, p.fraction, now);
+  });
+  if (job.bed) ctx.bed = &*job.bed;
 
   AttemptOutcome outcome = run_attempt(job.params_json, ctx);
   return std::visit(
@@ -165,7 +224,8 @@ JobReport Worker::store_run(const db::ClaimedJob& job, const AttemptRun& run) {
                              o_.solver_name};
     std::optional<nlohmann::json> resolution;
     if (run.resolution) resolution = run.resolution->to_json();
-    const db::RunRecord record = attempt_run_record(run.result, prov, resolution);
+    db::RunRecord record = attempt_run_record(run.result, prov, resolution);
+    if (job.bed) record.settle_group = job.bed->group_hash;
     stored = store_attempt(c_, AttemptFence{job.id, job.attempt, o_.identity.worker_id}, record, clock_.now_s(),
                            o_.fit_after_run, FitInputs{job.params_json, job.fit_models_json});
   } catch (const std::bad_alloc&) {
@@ -204,8 +264,22 @@ WorkerSummary Worker::run_loop(const std::function<void(const JobReport&)>& on_j
   while (!stop_requested() && (o_.max_jobs <= 0 || sum.claimed < o_.max_jobs)) {
     std::optional<db::ClaimedJob> job;
     try {
-      job = db::claim_next(c_, o_.identity, o_.lease_s, clock_.now_s());
+      std::optional<db::ClaimedWork> work = db::claim_work(c_, o_.identity, o_.lease_s, clock_.now_s());
       consecutive_errors = 0;
+      if (work && std::holds_alternative<db::ClaimedSettle>(*work)) {
+        // A shared settle: not a job (max_jobs and on_job count jobs only).
+        const SettleReport rep = process_settle(std::get<db::ClaimedSettle>(*work));
+        switch (rep.outcome) {
+          case JobOutcome::done: ++sum.settles_done; break;
+          case JobOutcome::failed: ++sum.settles_failed; break;
+          case JobOutcome::requeued:
+          case JobOutcome::released:
+          case JobOutcome::lease_lost:
+          case JobOutcome::abandoned: break;
+        }
+        continue;
+      }
+      if (work) job = std::move(std::get<db::ClaimedJob>(*work));
     } catch (const db::DbError&) {
       // Busy beyond the timeout: try again; a database that keeps failing ends the worker.
       if (++consecutive_errors >= kMaxConsecutiveDbErrors) throw;

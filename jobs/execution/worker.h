@@ -68,8 +68,20 @@ struct JobReport {
   std::string fit_error;
 };
 
+// One attempt of a shared settle (db/settle_store.h): done (bed stored), failed (for good: its
+// queued jobs failed with it), requeued (retried after retry_delay_s), released, lease_lost, abandoned.
+struct SettleReport {
+  db::SettleId settle;
+  std::string group_hash;
+  int attempt = 0;
+  JobOutcome outcome = JobOutcome::done;
+  std::optional<db::FailureClass> failure_class;
+  std::string message;
+};
+
 struct WorkerSummary {
   std::int64_t claimed = 0, done = 0, failed = 0, requeued = 0, released = 0, lease_lost = 0, abandoned = 0;
+  std::int64_t settles_done = 0, settles_failed = 0;  // shared settles (not counted in claimed)
   std::int64_t pending_fits_done = 0;  // runs fitted that another (killed) worker had left fits_pending
   bool stopped = false;  // ended by the stop flag
 };
@@ -87,6 +99,9 @@ class Worker {
 
   // One claimed job from start to end. Never throws.
   JobReport process_job(const db::ClaimedJob& job);
+  // One claimed shared settle from start to end (run_settle_attempt, then the fenced store, failure
+  // or release of db/settle_store.h). Never throws.
+  SettleReport process_settle(const db::ClaimedSettle& settle);
 
   // Claims and processes jobs until max_jobs, the stop flag, or (exit_when_drained) an empty queue.
   // With fit_after_run, whenever no job is ready it first fits the runs left fits_pending by a
@@ -99,6 +114,11 @@ class Worker {
 
  private:
   bool stop_requested() const { return stop_ != nullptr && stop_->load(); }
+  // Renews the lease of what is being run (job or settle) at `now`; false: the lease is lost.
+  using LeaseRenewal = std::function<bool(const solver::Progress&, double now)>;
+  // The attempt context of a job or settle: the run function, limits, and the stop probe
+  // (shutdown, the fenced heartbeat through `renew`).
+  AttemptContext attempt_context(std::optional<double> time_limit_s, LeaseRenewal renew);
   JobReport store_run(const db::ClaimedJob& job, const AttemptRun& run);             // never throws
   JobReport finish_stopped(const db::ClaimedJob& job, StopRequest::Kind kind);       // never throws
   enum class PendingFitOutcome { none, fitted, failed };

@@ -13,6 +13,7 @@
 
 #include "db/backend_store.h"
 #include "db/job_queue.h"
+#include "db/settle_store.h"
 #include "jobs/io/atomic_file.h"
 #include "jobs/documents/convert.h"
 #include "jobs/execution/attempt.h"
@@ -139,6 +140,13 @@ std::optional<std::string> SlurmBackend::submit_ready(const ExecutionRequest& re
   who.backend = "slurm";
   who.host = host_name();
 
+  // Shared settles run on local workers only (db::claim_next leaves their jobs queued): say so
+  // instead of leaving those jobs waiting.
+  if (const std::int64_t n = db::count_shared_settle_jobs(c_, db::JobState::queued); n > 0) {
+    throw SharedSettleUnsupported(std::string(kSharedSettleUnsupported) + " (" + std::to_string(n) +
+                             " queued jobs start from a shared bed: run them with `sievebench work` on the "
+                             "local backend)");
+  }
   std::vector<db::ClaimedJob> jobs;
   while (request.max_jobs <= 0 || static_cast<std::int64_t>(jobs.size()) < request.max_jobs) {
     auto job = db::claim_next(c_, who, o_.lease_s, now);

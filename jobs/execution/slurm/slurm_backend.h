@@ -33,7 +33,9 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "db/records.h"
@@ -45,6 +47,15 @@
 #include "jobs/execution/slurm/slurm_client.h"
 
 namespace sievebench::jobs::slurm {
+
+// Jobs of a sweep with "settle": "shared" (db/settle_store.h) are run by local workers only: the
+// backend claims with db::claim_next, which leaves them queued, and submit_ready throws this when
+// any is queued, so that they are not left waiting without a word.
+inline constexpr std::string_view kSharedSettleUnsupported = "settle: shared is not supported with the slurm backend yet";
+class SharedSettleUnsupported : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct SlurmBackendOptions {
   std::string db_path;
@@ -78,6 +89,7 @@ class SlurmBackend final : public Backend {
   // batch id. Throws std::runtime_error when no job was ready or nothing could be submitted.
   std::string submit(const ExecutionRequest& request) override;
   // As submit(), nullopt when no job is ready. request.lease_s is ignored (options.lease_s).
+  // SharedSettleUnsupported when a queued job starts from a shared bed (nothing claimed).
   std::optional<std::string> submit_ready(const ExecutionRequest& request);
   std::vector<ExecutionStatus> poll(const std::vector<std::string>& batch_ids) override;
   // scancel of the batch's arrays (force makes no difference: Slurm signals, then kills).

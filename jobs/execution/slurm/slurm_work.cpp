@@ -41,6 +41,8 @@ SlurmWorkSummary drive_slurm(SlurmBackend& backend, const SlurmWorkOptions& o, c
           live.push_back(*id);
           ++sum.batches;
         }
+      } catch (const SharedSettleUnsupported&) {
+        throw;  // not transient: the loop would wait for those jobs forever
       } catch (const std::exception& e) {
         if (on_event) on_event(std::string("submission failed: ") + e.what());
       }

@@ -32,8 +32,8 @@ struct SlurmWorkSummary {
   bool interrupted = false;
 };
 
-// Drives `backend` until done; `on_event` gets every event line of the backend. Throws only if
-// the database cannot be used.
+// Drives `backend` until done; `on_event` gets every event line of the backend. Throws if the
+// database cannot be used, and SharedSettleUnsupported when queued jobs start from a shared bed.
 SlurmWorkSummary drive_slurm(SlurmBackend& backend, const SlurmWorkOptions& options, const std::string& db_path,
                              const std::atomic<int>& stop_signals, const std::function<void(const std::string&)>& on_event);
 

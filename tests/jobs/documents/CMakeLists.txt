@@ -7,3 +7,4 @@ sievebench_add_test(jobs_design_test LABELS unit SOURCES design_test.cpp LIBS si
 sievebench_add_test(jobs_gauge_scene_test LABELS unit SOURCES gauge_scene_test.cpp LIBS sievebench_jobs_documents)
 # The packing CSV reader moved from solver/ to jobs/documents/ (the test keeps its name).
 sievebench_add_test(solver_packing_csv_test LABELS unit SOURCES packing_csv_test.cpp LIBS sievebench_jobs_documents)
+sievebench_add_test(jobs_settle_group_test LABELS unit SOURCES settle_group_test.cpp LIBS sievebench::jobs)

@@ -3,3 +3,4 @@ sievebench_add_test(jobs_worker_test LABELS unit SOURCES worker_test.cpp LIBS si
 sievebench_add_test(jobs_pool_test LABELS unit SOURCES pool_test.cpp LIBS sievebench::jobs)
 add_subdirectory(slurm)
 sievebench_add_test(jobs_attempt_test LABELS unit SOURCES attempt_test.cpp LIBS sievebench::jobs)
+sievebench_add_test(jobs_shared_settle_test LABELS unit SOURCES shared_settle_test.cpp LIBS sievebench::jobs Threads::Threads)

@@ -343,5 +343,25 @@ TEST(SlurmBackendPolicy, DefaultsAndClassMapping) {
   EXPECT_TRUE(db::default_retryable(db::FailureClass::node_failure));
 }
 
+// Shared settles run on local workers only: with such a job queued the backend says so and claims
+// nothing (no silent fallback to each job settling itself).
+TEST_F(SlurmBackendTest, RefusesSharedSettleJobsWithAClearError) {
+  add_jobs(2);
+  db::SweepSpec s = db::testing::make_sweep("shared", 2);
+  db::NewJob j = db::testing::make_job(9);
+  j.settle_group = std::string(64, 'a');
+  db::insert_sweep(c, s, {j}, clock.now_s(), std::nullopt, {{j.settle_group, j.params_json}});
+  SlurmBackend b(options(1), slurm, clock);
+  try {
+    b.submit_ready({});
+    ADD_FAILURE() << "no error";
+  } catch (const SharedSettleUnsupported& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(std::string(kSharedSettleUnsupported), 0), 0u) << e.what();
+  }
+  EXPECT_EQ(b.claimed(), 0);
+  EXPECT_TRUE(slurm.requests.empty());
+  EXPECT_EQ(db::counts_by_state(c).queued, 3);
+}
+
 }  // namespace
 }  // namespace sievebench::jobs::slurm
