@@ -1,4 +1,5 @@
-// Fit rows: one per (run, scope, model); refitting replaces the row (upsert), keeping its id.
+// Fit rows: one per (run, scope, model) (and per (run, interval, model) for sieve intervals); refitting
+// replaces the row (upsert), keeping its id.
 #pragma once
 
 #include <cstdint>
@@ -17,6 +18,13 @@ FitId upsert_fit(Connection& c, const FitRecord& fit);
 
 // Fits matching the filter (empty filter: all), ordered by run, scope, model.
 std::vector<FitRecord> list_fits(Connection& c, const FitFilter& filter = {});
+
+// Sieve-interval fits (table interval_fits, migrations.cpp kSieveIntervals): the same record with
+// `scope` holding the interval index (sieve_intervals.interval) or kIntervalJoint; one row per
+// (run, interval, model), upserted and listed (ordered by run, interval, model) like the class fits.
+// list_fits never returns them.
+FitId upsert_interval_fit(Connection& c, const FitRecord& fit);
+std::vector<FitRecord> list_interval_fits(Connection& c, const FitFilter& filter = {});
 
 // Fitting that a killed worker left undone (migrations.cpp kHardening): runs.fits_pending = 1.
 // Claims the oldest pending run whose fit lease is free or expired for `worker_id` until

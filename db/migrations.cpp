@@ -395,10 +395,99 @@ CREATE INDEX jobs_settle ON jobs (settle_id, state) WHERE settle_id IS NOT NULL;
 ALTER TABLE runs ADD COLUMN settle_group TEXT;
 )sql";
 
+// Sieve intervals (docs/size-distributions.md): with /output/sieve_intervals_m a run reports the
+// residual of each (class, interval [lower_m, upper_m)); they are stored next to the class curves,
+// written in the same transaction as the run, and add up to their class's residual at every sample
+// (db::validate_run_record). sieve_intervals.interval is the index in the run's class-major list.
+//
+// Their fits live in their own table, interval_fits, keyed (run_id, interval, model), rather than in
+// fits: fits.scope is a class index or -1 under UNIQUE (run_id, scope, model) and CHECK (scope >= -1),
+// so an interval fit there would need a scope range of its own (colliding with class indices one
+// day) or a rebuild of fits and of the views on it. A separate table can never collide with a class
+// scope, and every query of class fits (list_fits, v_fits, v_parameter_spread, runs_missing_fits)
+// keeps its result. Same columns as fits; interval = -1 (db::kIntervalJoint) is a joint fit over all
+// intervals of the run (gaudin_trials), so it references runs only.
+constexpr std::string_view kSieveIntervals = R"sql(
+CREATE TABLE sieve_intervals (
+  run_id INTEGER NOT NULL,
+  interval INTEGER NOT NULL CHECK (interval >= 0),
+  size_class INTEGER NOT NULL,
+  lower_m REAL NOT NULL CHECK (lower_m >= 0),
+  upper_m REAL NOT NULL,
+  initial_count INTEGER NOT NULL CHECK (initial_count >= 0),
+  initial_mass_kg REAL NOT NULL CHECK (initial_mass_kg >= 0),
+  PRIMARY KEY (run_id, interval),
+  CHECK (upper_m > lower_m),
+  FOREIGN KEY (run_id, size_class) REFERENCES size_classes(run_id, size_class) ON DELETE CASCADE
+) STRICT, WITHOUT ROWID;
+CREATE INDEX sieve_intervals_class ON sieve_intervals (run_id, size_class);
+
+-- remaining mass and count of the interval's particles at t_s (as residual_samples for a class)
+CREATE TABLE interval_samples (
+  run_id INTEGER NOT NULL,
+  interval INTEGER NOT NULL,
+  t_s REAL NOT NULL,
+  mass_kg REAL NOT NULL CHECK (mass_kg >= 0),
+  count INTEGER NOT NULL CHECK (count >= 0),
+  PRIMARY KEY (run_id, interval, t_s),
+  FOREIGN KEY (run_id, interval) REFERENCES sieve_intervals(run_id, interval) ON DELETE CASCADE
+) STRICT, WITHOUT ROWID;
+
+CREATE TABLE interval_fits (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  interval INTEGER NOT NULL CHECK (interval >= -1),
+  model TEXT NOT NULL,
+  status TEXT NOT NULL,
+  message TEXT NOT NULL DEFAULT '',
+  params_json TEXT NOT NULL DEFAULT '{}' CHECK (json_valid(params_json)),
+  std_errors_json TEXT NOT NULL DEFAULT '{}' CHECK (json_valid(std_errors_json)),
+  se_method TEXT NOT NULL DEFAULT '',
+  extra_json TEXT NOT NULL DEFAULT '{}' CHECK (json_valid(extra_json)),
+  n_points INTEGER NOT NULL,
+  sse REAL,
+  rmse REAL,
+  max_abs_err REAL,
+  r2 REAL,
+  aicc REAL,
+  bic REAL,
+  t50_rel_err REAL,
+  t90_rel_err REAL,
+  predictive_rmse REAL,
+  iterations INTEGER NOT NULL,
+  wall_time_s REAL NOT NULL,
+  fitted_at REAL NOT NULL,
+  UNIQUE (run_id, interval, model)
+) STRICT;
+
+CREATE VIEW v_interval_residuals AS
+SELECT s.run_id, r.job_id, s.interval, i.size_class, c.name AS class_name, i.lower_m, i.upper_m, s.t_s,
+       s.mass_kg, s.count, i.initial_mass_kg, i.initial_count,
+       CASE WHEN i.initial_mass_kg > 0 THEN s.mass_kg / i.initial_mass_kg END AS remaining_fraction,
+       CASE WHEN i.initial_count > 0 THEN CAST(s.count AS REAL) / i.initial_count END AS remaining_count_fraction
+FROM interval_samples s
+JOIN sieve_intervals i ON i.run_id = s.run_id AND i.interval = s.interval
+JOIN size_classes c ON c.run_id = i.run_id AND c.size_class = i.size_class
+JOIN runs r ON r.id = s.run_id;
+
+CREATE VIEW v_interval_fits AS
+SELECT f.id AS fit_id, f.run_id, r.job_id, j.sweep_id, s.name AS sweep_name, j.case_key, j.seed,
+       f.interval, i.size_class, c.name AS class_name, i.lower_m, i.upper_m, f.model, f.status, f.message,
+       f.params_json, f.std_errors_json, f.se_method, f.n_points, f.sse, f.rmse, f.max_abs_err, f.r2,
+       f.aicc, f.bic, f.t50_rel_err, f.t90_rel_err, f.predictive_rmse, f.iterations, f.wall_time_s,
+       f.fitted_at, j.axes_json
+FROM interval_fits f
+JOIN runs r ON r.id = f.run_id
+JOIN jobs j ON j.id = r.job_id
+JOIN sweeps s ON s.id = j.sweep_id
+LEFT JOIN sieve_intervals i ON i.run_id = f.run_id AND i.interval = f.interval
+LEFT JOIN size_classes c ON c.run_id = i.run_id AND c.size_class = i.size_class;
+)sql";
+
 const std::vector<std::string_view>& scripts() {
   static const std::string failure_vocabulary = failure_vocabulary_sql();
   static const std::vector<std::string_view> all{kV1, kHardening, kParameterSpreadView, failure_vocabulary,
-                                                     kSharedSettle};
+                                                     kSharedSettle, kSieveIntervals};
   return all;
 }
 

@@ -386,12 +386,25 @@ struct ClassRecord {
   double initial_mass_kg = 0.0;
 };
 
-// One output time; mass_kg/count have one entry per class (same order as RunRecord::classes).
+// One sieve interval of one class (scene /output/sieve_intervals_m; solver::IntervalSummary): the
+// particles of class `size_class` whose (sieve) diameter d satisfies lower_m <= d < upper_m.
+struct IntervalRecord {
+  int size_class = 0;
+  double lower_m = 0.0;
+  double upper_m = 0.0;
+  int initial_count = 0;
+  double initial_mass_kg = 0.0;
+};
+
+// One output time; mass_kg/count have one entry per class (same order as RunRecord::classes),
+// interval_mass_kg/interval_count one per RunRecord::intervals entry (empty without intervals).
 struct SampleRecord {
   double t_s = 0.0;
   std::vector<double> mass_kg;
   std::vector<int> count;
   double kinetic_energy_j = 0.0;
+  std::vector<double> interval_mass_kg;
+  std::vector<int> interval_count;
 };
 
 struct PassageRecord {
@@ -426,6 +439,9 @@ struct RunRecord {
   std::vector<ClassRecord> classes;
   std::vector<SampleRecord> samples;
   std::vector<PassageRecord> passages;
+  // Sieve intervals (empty without /output/sieve_intervals_m), class-major like the solver's; the
+  // index in this vector is the interval's number in the database (sieve_intervals.interval).
+  std::vector<IntervalRecord> intervals;
 };
 
 // Stored residual series of one size class of one run.
@@ -440,14 +456,30 @@ struct ResidualCurve {
   std::vector<int> count;
 };
 
+// Stored residual series of one sieve interval of one run (db::load_interval_curves).
+struct IntervalCurve {
+  int interval = 0;    // index in the run's interval list (RunRecord::intervals)
+  int size_class = 0;
+  std::string class_name;
+  double lower_m = 0.0, upper_m = 0.0;
+  int initial_count = 0;
+  double initial_mass_kg = 0.0;
+  std::vector<double> t_s, mass_kg;
+  std::vector<int> count;
+};
+
 // ---- fits -----------------------------------------------------------------------------------------
 
 inline constexpr int kScopeAllUndersize = -1;  // fits.scope for the whole undersize
+// interval_fits.interval of a joint fit (gaudin_trials) over all interval curves of a run.
+inline constexpr int kIntervalJoint = -1;
 
 struct FitRecord {
   FitId id;  // set by upsert/list; ignored on upsert input
   RunId run_id;
-  int scope = kScopeAllUndersize;  // size class index, or -1
+  // fits rows: size class index, or -1. interval_fits rows (db::upsert_interval_fit): the interval
+  // index (sieve_intervals.interval), or kIntervalJoint.
+  int scope = kScopeAllUndersize;
   std::string model;               // registry keyword, e.g. "first_order"
   std::string status;              // fitting module's status keyword, e.g. "converged"
   std::string message;

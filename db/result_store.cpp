@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string_view>
@@ -90,6 +91,16 @@ const BatchInsert& residual_insert() {
   static const BatchInsert b("INSERT INTO residual_samples (run_id, size_class, t_s, mass_kg, count)", 4);
   return b;
 }
+const BatchInsert& interval_insert() {
+  static const BatchInsert b(
+      "INSERT INTO sieve_intervals (run_id, interval, size_class, lower_m, upper_m, initial_count, initial_mass_kg)",
+      6);
+  return b;
+}
+const BatchInsert& interval_sample_insert() {
+  static const BatchInsert b("INSERT INTO interval_samples (run_id, interval, t_s, mass_kg, count)", 4);
+  return b;
+}
 const BatchInsert& energy_insert() {
   static const BatchInsert b("INSERT INTO run_energy (run_id, t_s, kinetic_energy_j)", 2);
   return b;
@@ -97,6 +108,91 @@ const BatchInsert& energy_insert() {
 const BatchInsert& passage_insert() {
   static const BatchInsert b("INSERT INTO passage_events (run_id, particle_id, size_class, t_s, deck_contacts)", 4);
   return b;
+}
+
+// Interval masses are sums of the same particle masses as their class's, in another order: they
+// agree to n_particles * eps relative (2e-10 for 10^6 particles at eps = 2.2e-16), so 1e-9 of the
+// class's mass is a bound no rounding reaches and any misassigned particle (>= 1e-6 of a class of
+// <= 10^6 particles) exceeds. Counts add up exactly.
+constexpr double kIntervalMassRelTol = 1e-9;
+
+void check_interval_sums(const RunRecord& run, std::size_t i) {
+  const SampleRecord& s = run.samples[i];
+  std::vector<double> mass(s.mass_kg.size(), 0.0);
+  std::vector<std::int64_t> count(s.mass_kg.size(), 0);
+  for (std::size_t j = 0; j < run.intervals.size(); ++j) {
+    const auto k = static_cast<std::size_t>(run.intervals[j].size_class);
+    mass[k] += s.interval_mass_kg[j];
+    count[k] += s.interval_count[j];
+  }
+  for (std::size_t k = 0; k < mass.size(); ++k) {
+    const bool mass_ok = std::abs(mass[k] - s.mass_kg[k]) <= kIntervalMassRelTol * std::abs(s.mass_kg[k]);
+    if (count[k] != s.count[k] || !mass_ok) {
+      throw std::invalid_argument("run record: sample " + std::to_string(i) + " (t_s=" + std::to_string(s.t_s) +
+                                  "): the sieve intervals of class " + std::to_string(k) + " hold " +
+                                  std::to_string(count[k]) + " particles of " + std::to_string(mass[k]) +
+                                  " kg, the class " + std::to_string(s.count[k]) + " of " +
+                                  std::to_string(s.mass_kg[k]) + " kg");
+    }
+  }
+}
+
+void validate_intervals(const RunRecord& run) {
+  const std::size_t n = run.classes.size();
+  const std::size_t m = run.intervals.size();
+  std::vector<bool> covered(n, false);
+  for (std::size_t j = 0; j < m; ++j) {
+    const IntervalRecord& iv = run.intervals[j];
+    if (iv.size_class < 0 || static_cast<std::size_t>(iv.size_class) >= n) {
+      throw std::invalid_argument("run record: sieve interval " + std::to_string(j) + " has size_class " +
+                                  std::to_string(iv.size_class) + " outside [0, " + std::to_string(n) + ")");
+    }
+    if (!(iv.lower_m >= 0.0 && iv.upper_m > iv.lower_m)) {
+      throw std::invalid_argument("run record: sieve interval " + std::to_string(j) + " is not 0 <= lower_m < upper_m");
+    }
+    covered[static_cast<std::size_t>(iv.size_class)] = true;
+  }
+  if (m == 0) {
+    for (std::size_t i = 0; i < run.samples.size(); ++i) {
+      if (!run.samples[i].interval_mass_kg.empty() || !run.samples[i].interval_count.empty()) {
+        throw std::invalid_argument("run record: sample " + std::to_string(i) + " has interval values but the run no sieve intervals");
+      }
+    }
+    return;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!covered[k]) throw std::invalid_argument("run record: class " + std::to_string(k) + " has no sieve interval");
+  }
+  // Only the samples are checked, not the initial inventories: a run resumed from a vibrated-phase
+  // saved state restores its classes' initial inventory but not its intervals' (left at 0).
+  for (std::size_t i = 0; i < run.samples.size(); ++i) {
+    const SampleRecord& s = run.samples[i];
+    if (s.interval_mass_kg.size() != m || s.interval_count.size() != m) {
+      throw std::invalid_argument("run record: sample " + std::to_string(i) + " (t_s=" + std::to_string(s.t_s) +
+                                  ") has " + std::to_string(s.interval_mass_kg.size()) + " interval masses and " +
+                                  std::to_string(s.interval_count.size()) + " interval counts for " +
+                                  std::to_string(m) + " sieve intervals");
+    }
+    check_interval_sums(run, i);
+  }
+}
+
+// Appends the rows of `sql` (key, t_s, mass_kg, count of one run, ordered by key then t_s) to the
+// curves `out` (ordered by the same key, member `key`).
+template <class Curve>
+void attach_samples(Connection& c, std::string_view sql, RunId run, std::vector<Curve>& out, int Curve::*key,
+                    const char* unknown) {
+  auto s = c.cached(sql);
+  s->bind(1, run.value);
+  std::size_t idx = 0;
+  while (s->step()) {
+    const int k = s->column_int(0);
+    while (idx < out.size() && out[idx].*key != k) ++idx;
+    if (idx == out.size()) throw DbError(1, unknown + std::to_string(k));
+    out[idx].t_s.push_back(s->column_double(1));
+    out[idx].mass_kg.push_back(s->column_double(2));
+    out[idx].count.push_back(s->column_int(3));
+  }
 }
 
 }  // namespace
@@ -120,6 +216,7 @@ void validate_run_record(const RunRecord& run) {
                                   std::to_string(k) + " outside [0, " + std::to_string(n) + ")");
     }
   }
+  validate_intervals(run);
 }
 
 RunId insert_run_rows(Connection& c, JobId job, int attempt, const RunRecord& run, double now) {
@@ -177,6 +274,24 @@ RunId insert_run_rows(Connection& c, JobId job, int attempt, const RunRecord& ru
     st.bind(p + 2, s.mass_kg[k]);
     st.bind(p + 3, s.count[k]);
   });
+  interval_insert().insert(c, id.value, run.intervals.size(), [&](Statement& st, int p, std::size_t j) {
+    const IntervalRecord& iv = run.intervals[j];
+    st.bind(p, static_cast<int>(j));
+    st.bind(p + 1, iv.size_class);
+    st.bind(p + 2, iv.lower_m);
+    st.bind(p + 3, iv.upper_m);
+    st.bind(p + 4, iv.initial_count);
+    st.bind(p + 5, iv.initial_mass_kg);
+  });
+  interval_sample_insert().insert(c, id.value, run.intervals.size() * n_samples,
+                                  [&](Statement& st, int p, std::size_t row) {
+                                    const std::size_t j = row / n_samples;
+                                    const SampleRecord& s = run.samples[by_time[row % n_samples]];
+                                    st.bind(p, static_cast<int>(j));
+                                    st.bind(p + 1, s.t_s);
+                                    st.bind(p + 2, s.interval_mass_kg[j]);
+                                    st.bind(p + 3, s.interval_count[j]);
+                                  });
   energy_insert().insert(c, id.value, n_samples, [&](Statement& st, int p, std::size_t row) {
     const SampleRecord& s = run.samples[by_time[row]];
     st.bind(p, s.t_s);
@@ -222,18 +337,33 @@ std::vector<ResidualCurve> load_residual_curves(Connection& c, RunId run) {
       out.push_back(std::move(r));
     }
   }
-  auto s = c.cached(
-      "SELECT size_class, t_s, mass_kg, count FROM residual_samples WHERE run_id = ?1 ORDER BY size_class, t_s");
-  s->bind(1, run.value);
-  std::size_t idx = 0;
-  while (s->step()) {
-    const int k = s->column_int(0);
-    while (idx < out.size() && out[idx].size_class != k) ++idx;
-    if (idx == out.size()) throw DbError(1, "residual sample of unknown size class " + std::to_string(k));
-    out[idx].t_s.push_back(s->column_double(1));
-    out[idx].mass_kg.push_back(s->column_double(2));
-    out[idx].count.push_back(s->column_int(3));
+  attach_samples(c, "SELECT size_class, t_s, mass_kg, count FROM residual_samples WHERE run_id = ?1 ORDER BY size_class, t_s",
+                 run, out, &ResidualCurve::size_class, "residual sample of unknown size class ");
+  return out;
+}
+
+std::vector<IntervalCurve> load_interval_curves(Connection& c, RunId run) {
+  std::vector<IntervalCurve> out;
+  {
+    auto s = c.cached(
+        "SELECT i.interval, i.size_class, c.name, i.lower_m, i.upper_m, i.initial_count, i.initial_mass_kg"
+        " FROM sieve_intervals i JOIN size_classes c ON c.run_id = i.run_id AND c.size_class = i.size_class"
+        " WHERE i.run_id = ?1 ORDER BY i.interval");
+    s->bind(1, run.value);
+    while (s->step()) {
+      IntervalCurve r;
+      r.interval = s->column_int(0);
+      r.size_class = s->column_int(1);
+      r.class_name = s->column_text(2);
+      r.lower_m = s->column_double(3);
+      r.upper_m = s->column_double(4);
+      r.initial_count = s->column_int(5);
+      r.initial_mass_kg = s->column_double(6);
+      out.push_back(std::move(r));
+    }
   }
+  attach_samples(c, "SELECT interval, t_s, mass_kg, count FROM interval_samples WHERE run_id = ?1 ORDER BY interval, t_s",
+                 run, out, &IntervalCurve::interval, "interval sample of unknown sieve interval ");
   return out;
 }
 

@@ -60,7 +60,11 @@ db::RunRecord to_run_record(const solver::RunResult& result, const RunProvenance
   }
   r.samples.reserve(result.samples.size());
   for (const solver::ResidualSample& s : result.samples) {
-    r.samples.push_back({s.t_s, s.mass_kg, s.count, s.kinetic_energy_j});
+    r.samples.push_back({s.t_s, s.mass_kg, s.count, s.kinetic_energy_j, s.interval_mass_kg, s.interval_count});
+  }
+  r.intervals.reserve(result.intervals.size());
+  for (const solver::IntervalSummary& iv : result.intervals) {
+    r.intervals.push_back({iv.size_class, iv.lower_m, iv.upper_m, iv.initial_count, iv.initial_mass_kg});
   }
   r.passages.reserve(result.passages.size());
   for (const solver::PassageEvent& p : result.passages) {

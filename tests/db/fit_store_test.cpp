@@ -67,6 +67,38 @@ TEST_F(DbFitStore, UpsertInsertsThenReplacesKeepingTheId) {
   EXPECT_EQ(all[1].scope, 0);
 }
 
+// Interval fits live in interval_fits: the same (run, index, model) as a class fit is another row,
+// list_fits and v_fits see only the class fits, and an interval upsert replaces keeping its id.
+TEST_F(DbFitStore, IntervalFitsNeverCollideWithClassFits) {
+  const FitId cls = upsert_fit(c(), fit_of(run_, 0, "first_order", 1.0));
+  const FitId iv0 = upsert_interval_fit(c(), fit_of(run_, 0, "first_order", 2.0));
+  const FitId joint = upsert_interval_fit(c(), fit_of(run_, kIntervalJoint, "gaudin_trials", 4.0));
+  EXPECT_NE(iv0, joint);
+  EXPECT_EQ(upsert_interval_fit(c(), fit_of(run_, 0, "first_order", 3.0)), iv0);
+  EXPECT_EQ(scalar(c(), "SELECT count(*) FROM fits"), 1);
+  EXPECT_EQ(scalar(c(), "SELECT count(*) FROM v_fits"), 1);
+  EXPECT_EQ(scalar(c(), "SELECT count(*) FROM interval_fits"), 2);
+  EXPECT_EQ(scalar(c(), "SELECT count(*) FROM v_interval_fits"), 2);
+  const auto classes = list_fits(c(), {});
+  ASSERT_EQ(classes.size(), 1u);
+  EXPECT_EQ(classes[0].id, cls);
+  EXPECT_EQ(classes[0].params_json, R"({"k_per_s":1.000000})");
+  const auto intervals = list_interval_fits(c(), {});
+  ASSERT_EQ(intervals.size(), 2u);  // ordered by run, interval, model
+  EXPECT_EQ(intervals[0].scope, kIntervalJoint);
+  EXPECT_EQ(intervals[0].model, "gaudin_trials");
+  EXPECT_EQ(intervals[1].scope, 0);
+  EXPECT_EQ(intervals[1].params_json, R"({"k_per_s":3.000000})");
+  FitFilter by_model;
+  by_model.model = "gaudin_trials";
+  EXPECT_EQ(list_interval_fits(c(), by_model).size(), 1u);
+  FitFilter other_run;
+  other_run.run_id = RunId{run_.value + 1};
+  EXPECT_TRUE(list_interval_fits(c(), other_run).empty());
+  EXPECT_THROW(upsert_interval_fit(c(), fit_of(RunId{run_.value + 1}, 0, "first_order", 1.0)), DbError);
+  EXPECT_THROW(upsert_interval_fit(c(), fit_of(run_, -2, "first_order", 1.0)), DbError);
+}
+
 TEST_F(DbFitStore, ListFiltersByRunSweepAndModel) {
   upsert_fit(c(), fit_of(run_, -1, "first_order", 1.0));
   upsert_fit(c(), fit_of(run_, -1, "weibull", 1.0));

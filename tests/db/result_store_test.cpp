@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 #include <optional>
 
 #include "db/fit_store.h"
@@ -279,6 +280,154 @@ TEST_F(DbResultStore, ExportRowsCarryRunAndClassContext) {
   int n_other = 0;
   for_each_residual_row(c(), SweepId{sweep_.value + 1}, [&](const ResidualExportRow&) { ++n_other; });
   EXPECT_EQ(n_other, 0);
+}
+
+
+// ---- sieve intervals -------------------------------------------------------------------------
+
+// 2 classes x 3 sieve intervals, 300 samples out of time order (1800 interval rows: several
+// batches), interval masses of arbitrary bit patterns in (0, 1e-2) kg; each class's mass and count
+// is the sum of its intervals' (masses summed in interval order, as the store checks them).
+RunRecord interval_run(std::uint64_t seed = 7) {
+  RunRecord r;
+  r.solver_version = "0.1.0";
+  r.git_hash = "abc123";
+  r.classes = {{"fines", 0.003, 3.5e-5, 0, 0.0}, {"coarse", 0.007, 4.5e-4, 0, 0.0}};
+  const std::vector<double> edges{0.002, 0.003, 0.004, 0.008};
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j) r.intervals.push_back({k, edges[j], edges[j + 1], 0, 0.0});
+  std::uint64_t x = seed;
+  auto next = [&] {  // SplitMix64
+    x += 0x9e3779b97f4a7c15ull;
+    std::uint64_t z = x;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  };
+  for (int n = 0; n < 300; ++n) {
+    const int i = (n * 7) % 300;  // a permutation of 0..299 (gcd(7, 300) = 1)
+    SampleRecord s;
+    s.t_s = 0.01 * i;
+    s.mass_kg.assign(2, 0.0);
+    s.count.assign(2, 0);
+    for (std::size_t j = 0; j < r.intervals.size(); ++j) {
+      const double m = 1e-2 * static_cast<double>(next() >> 11) * 0x1.0p-53;  // 53 random mantissa bits
+      const int cnt = static_cast<int>(next() % 50);
+      s.interval_mass_kg.push_back(m);
+      s.interval_count.push_back(cnt);
+      s.mass_kg[static_cast<std::size_t>(r.intervals[j].size_class)] += m;
+      s.count[static_cast<std::size_t>(r.intervals[j].size_class)] += cnt;
+    }
+    s.kinetic_energy_j = 1e-3 * i;
+    r.samples.push_back(s);
+  }
+  // The initial inventory is the t = 0 sample's.
+  const SampleRecord& first = *std::find_if(r.samples.begin(), r.samples.end(), [](auto& s) { return s.t_s == 0.0; });
+  for (std::size_t j = 0; j < r.intervals.size(); ++j) {
+    r.intervals[j].initial_mass_kg = first.interval_mass_kg[j];
+    r.intervals[j].initial_count = first.interval_count[j];
+  }
+  for (std::size_t k = 0; k < 2; ++k) {
+    r.classes[k].initial_mass_kg = first.mass_kg[k];
+    r.classes[k].initial_count = first.count[k];
+  }
+  return r;
+}
+
+TEST_F(DbResultStore, IntervalCurvesRoundTripBitwise) {
+  const RunRecord r = interval_run();
+  const RunId id = *complete(c(), job_.id, job_.attempt, "w", r, 3.0);
+  EXPECT_EQ(rows("sieve_intervals"), 6);
+  EXPECT_EQ(rows("interval_samples"), 6 * 300);
+  std::vector<const SampleRecord*> by_time;
+  for (const auto& s : r.samples) by_time.push_back(&s);
+  std::sort(by_time.begin(), by_time.end(), [](auto* a, auto* b) { return a->t_s < b->t_s; });
+  const std::vector<IntervalCurve> curves = load_interval_curves(c(), id);
+  ASSERT_EQ(curves.size(), 6u);
+  for (std::size_t j = 0; j < curves.size(); ++j) {
+    const IntervalCurve& iv = curves[j];
+    EXPECT_EQ(iv.interval, static_cast<int>(j));
+    EXPECT_EQ(iv.size_class, r.intervals[j].size_class);
+    EXPECT_EQ(iv.class_name, r.classes[static_cast<std::size_t>(iv.size_class)].name);
+    EXPECT_EQ(iv.lower_m, r.intervals[j].lower_m);  // REAL storage is exact for doubles
+    EXPECT_EQ(iv.upper_m, r.intervals[j].upper_m);
+    EXPECT_EQ(iv.initial_count, r.intervals[j].initial_count);
+    EXPECT_EQ(iv.initial_mass_kg, r.intervals[j].initial_mass_kg);
+    ASSERT_EQ(iv.t_s.size(), by_time.size());
+    for (std::size_t i = 0; i < by_time.size(); ++i) {
+      EXPECT_EQ(iv.t_s[i], by_time[i]->t_s);
+      EXPECT_EQ(iv.mass_kg[i], by_time[i]->interval_mass_kg[j]) << j << " " << i;
+      EXPECT_EQ(iv.count[i], by_time[i]->interval_count[j]);
+    }
+  }
+  expect_stored_exactly(c(), id, r);  // the class rows are as without intervals
+  // In the stored rows the intervals add up to their class at every sample: counts exactly, masses
+  // to the store's 1e-9 relative bound (the sums here run in SQL's order, not the record's).
+  EXPECT_EQ(scalar(c(), "SELECT count(*) FROM residual_samples rs WHERE rs.count <> (SELECT sum(s.count) FROM"
+                        " interval_samples s JOIN sieve_intervals i ON i.run_id = s.run_id AND i.interval = s.interval"
+                        " WHERE s.run_id = rs.run_id AND i.size_class = rs.size_class AND s.t_s = rs.t_s)"),
+            0);
+  EXPECT_EQ(scalar(c(), "SELECT count(*) FROM residual_samples rs WHERE abs(rs.mass_kg - (SELECT sum(s.mass_kg) FROM"
+                        " interval_samples s JOIN sieve_intervals i ON i.run_id = s.run_id AND i.interval = s.interval"
+                        " WHERE s.run_id = rs.run_id AND i.size_class = rs.size_class AND s.t_s = rs.t_s))"
+                        " > 1e-9 * rs.mass_kg"),
+            0);
+  EXPECT_EQ(scalar(c(), "SELECT count(*) FROM v_interval_residuals WHERE class_name = 'coarse'"), 3 * 300);
+  EXPECT_TRUE(load_interval_curves(c(), RunId{999}).empty());
+}
+
+TEST_F(DbResultStore, RunWithoutIntervalsStoresNone) {
+  const RunId id = *complete(c(), job_.id, job_.attempt, "w", make_run(), 3.0);
+  EXPECT_EQ(rows("sieve_intervals"), 0);
+  EXPECT_EQ(rows("interval_samples"), 0);
+  EXPECT_TRUE(load_interval_curves(c(), id).empty());
+}
+
+// Records whose intervals do not add up to their classes, or do not fit them, are refused before
+// anything is written. The mass bound is 1e-9 relative: a rounding-sized difference (1e-13) passes,
+// a misassigned particle's worth (1e-6 of the class) does not.
+TEST_F(DbResultStore, IntervalsThatDoNotAddUpAreRejected) {
+  const std::vector<std::pair<const char*, std::function<void(RunRecord&)>>> cases{
+      {"count", [](RunRecord& r) { r.samples[5].interval_count[1] += 1; }},
+      {"mass", [](RunRecord& r) { r.samples[5].interval_mass_kg[4] += 1e-6 * r.samples[5].mass_kg[1]; }},
+      {"missing values", [](RunRecord& r) { r.samples[3].interval_mass_kg.pop_back(); }},
+      {"class out of range", [](RunRecord& r) { r.intervals[5].size_class = 2; }},
+      {"bounds", [](RunRecord& r) { r.intervals[1].upper_m = r.intervals[1].lower_m; }},
+      {"class without interval",
+       [](RunRecord& r) {
+         r.intervals.resize(3);
+         for (auto& s : r.samples) {
+           s.interval_mass_kg.resize(3);
+           s.interval_count.resize(3);
+         }
+       }},
+      {"values without intervals", [](RunRecord& r) { r.intervals.clear(); }},
+  };
+  for (const auto& [what, spoil] : cases) {
+    RunRecord r = interval_run();
+    spoil(r);
+    EXPECT_THROW(validate_run_record(r), std::invalid_argument) << what;
+    EXPECT_THROW(complete(c(), job_.id, job_.attempt, "w", r, 3.0), std::invalid_argument) << what;
+  }
+  for (const char* t : {"runs", "size_classes", "sieve_intervals", "interval_samples"}) EXPECT_EQ(rows(t), 0) << t;
+  RunRecord r = interval_run();
+  r.samples[5].interval_mass_kg[4] += 1e-13 * r.samples[5].mass_kg[1];
+  EXPECT_NO_THROW(validate_run_record(r));
+  EXPECT_TRUE(complete(c(), job_.id, job_.attempt, "w", r, 3.0).has_value());
+}
+
+// A rerun replaces the intervals with the run (ON DELETE CASCADE through size_classes).
+TEST_F(DbResultStore, RerunReplacesTheIntervals) {
+  ASSERT_TRUE(complete(c(), job_.id, job_.attempt, "w", interval_run(), 3.0));
+  RequeueFilter f;
+  f.states = {JobState::done};
+  ASSERT_EQ(requeue(c(), f, 4.0), 1);
+  const auto again = claim_next(c(), worker("w"), 60.0, 5.0);
+  ASSERT_TRUE(again);
+  const RunId second = *complete(c(), again->id, again->attempt, "w", make_run(3, 1), 6.0);
+  EXPECT_EQ(rows("sieve_intervals"), 0);
+  EXPECT_EQ(rows("interval_samples"), 0);
+  EXPECT_TRUE(load_interval_curves(c(), second).empty());
 }
 
 }  // namespace
