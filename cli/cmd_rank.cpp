@@ -1,4 +1,4 @@
-// `sievebench rank [--db] [--sweep S] [--by PARAM] [--scope all|undersize|classes]
+// `sievebench rank [--db] [--sweep S] [--by PARAM] [--scope all|undersize|classes|intervals]
 //  [--score cross_seed|aicc] [--resamples N] [--format]`: the replicate-aware model benchmark
 // (jobs::benchmark): per (point, curve) block the models ranked by their cross-seed predictive error,
 // mean rank and win rate with cluster-bootstrap intervals over points, the Friedman test, the groups
@@ -31,8 +31,13 @@ Action setup_rank(CLI::App& app) {
                  "break down by this swept parameter only: axis JSON Pointer or its last token (default: every axis)");
   add_choice_option<jobs::RankScope>(
       app, "--scope", o->benchmark.scope,
-      {{"all", jobs::RankScope::all}, {"undersize", jobs::RankScope::undersize}, {"classes", jobs::RankScope::classes}},
-      "curves compared: all (each class and the whole undersize), undersize, classes", "all");
+      {{"all", jobs::RankScope::all},
+       {"undersize", jobs::RankScope::undersize},
+       {"classes", jobs::RankScope::classes},
+       {"intervals", jobs::RankScope::intervals}},
+      "curves compared: all (each class and the whole undersize), undersize, classes, intervals (each sieve "
+      "interval of /output/sieve_intervals_m, labelled CLASS[LOWER-UPPER mm])",
+      "all");
   add_choice_option<jobs::BenchmarkScore>(
       app, "--score", o->benchmark.score,
       {{"cross_seed", jobs::BenchmarkScore::cross_seed}, {"aicc", jobs::BenchmarkScore::aicc}},

@@ -1,10 +1,12 @@
 #include "jobs/analysis/fit_stage.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -139,6 +141,54 @@ RunTarget run_target(const std::vector<db::ResidualCurve>& classes, std::optiona
   return out;
 }
 
+std::string interval_label(const std::string& class_name, double lower_m, double upper_m) {
+  auto mm = [](double m) {
+    std::ostringstream o;
+    o.precision(4);
+    o << m * 1e3;
+    return o.str();
+  };
+  return class_name + "[" + mm(lower_m) + "-" + mm(upper_m) + " mm]";
+}
+
+RunTarget interval_target(const std::vector<db::IntervalCurve>& intervals, std::optional<fitting::DeckGeometry> deck) {
+  RunTarget out;
+  out.target.deck = deck;
+  const bool have_aperture = deck && std::isfinite(deck->aperture_m);
+  std::vector<std::string> no_mass, cannot_pass;
+  for (const db::IntervalCurve& iv : intervals) {
+    const std::string label = interval_label(iv.class_name, iv.lower_m, iv.upper_m);
+    // Every particle of the interval has d >= lower_m: none can pass a clear aperture a <= lower_m.
+    if (have_aperture && !(iv.lower_m < deck->aperture_m)) {
+      cannot_pass.push_back(label);
+      continue;
+    }
+    if (!(iv.initial_mass_kg > 0.0) || iv.t_s.empty()) {
+      no_mass.push_back(label);
+      continue;
+    }
+    fitting::Curve cv = fitting::curve_from_remaining(iv.t_s, iv.mass_kg, label);
+    cv.initial = iv.initial_mass_kg;
+    cv.remaining_count.assign(iv.count.begin(), iv.count.end());
+    // Representative size for the geometry models (gaudin_trials, defined for 0 < d < a): the
+    // midpoint of the part of the interval that can pass, [lower_m, min(upper_m, a)).
+    cv.diameter_m = 0.5 * (iv.lower_m + (have_aperture ? std::min(iv.upper_m, deck->aperture_m) : iv.upper_m));
+    out.target.curves.push_back(std::move(cv));
+    out.scopes.push_back(iv.interval);
+  }
+  auto list = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
+    return s;
+  };
+  if (!no_mass.empty()) out.note = "sieve intervals not fitted, no initial mass: " + list(no_mass);
+  if (!cannot_pass.empty()) {
+    out.note += std::string(out.note.empty() ? "" : "; ") +
+                "sieve intervals not fitted, at or above the aperture (nothing can pass): " + list(cannot_pass);
+  }
+  return out;
+}
+
 std::vector<std::string> resolve_models(const std::vector<std::string>& models) {
   std::vector<std::string> out;
   if (models.empty()) {
@@ -252,50 +302,73 @@ RunFitReport fit_run(db::Connection& c, db::RunId run, std::string_view scene_js
   rep.run = run;
   const std::vector<std::string> requested =
       resolve_models(options.models.empty() ? models_from_json(sweep_models_json) : options.models);
-  std::vector<std::string> todo;
-  if (options.refit) {
-    todo = requested;
-  } else {
-    db::FitFilter ff;
-    ff.run_id = run;
+  // Models still to fit in one fit table (all requested with refit).
+  auto missing = [&](const std::vector<db::FitRecord>& stored) {
+    if (options.refit) return requested;
     std::set<std::string> done;
-    for (const db::FitRecord& f : db::list_fits(c, ff)) done.insert(f.model);
-    for (const std::string& m : requested) {
-      if (done.count(m)) {
-        ++rep.n_skipped;
-      } else {
-        todo.push_back(m);
-      }
-    }
-  }
-  if (todo.empty()) {
+    for (const db::FitRecord& f : stored) done.insert(f.model);
+    std::vector<std::string> todo;
+    for (const std::string& m : requested)
+      if (!done.count(m)) todo.push_back(m);
+    return todo;
+  };
+  db::FitFilter ff;
+  ff.run_id = run;
+  const std::vector<std::string> todo = missing(options.refit ? std::vector<db::FitRecord>{} : db::list_fits(c, ff));
+  rep.n_skipped = static_cast<int>(requested.size() - todo.size());
+  const std::vector<db::IntervalCurve> intervals = db::load_interval_curves(c, run);
+  const std::vector<std::string> interval_todo =
+      intervals.empty() ? std::vector<std::string>{}
+                        : missing(options.refit ? std::vector<db::FitRecord>{} : db::list_interval_fits(c, ff));
+  if (todo.empty() && interval_todo.empty()) {
     if (options.models.empty()) db::clear_fits_pending(c, run);  // the sweep's models are all there
     return rep;
   }
 
-  const RunTarget rt = run_target(db::load_residual_curves(c, run), deck_geometry_from_scene(scene_json));
-  rep.note = rt.note;
+  const std::optional<fitting::DeckGeometry> deck = deck_geometry_from_scene(scene_json);
   const SystemClock clock;
-  if (rt.target.curves.empty()) {
-    for (const std::string& m : todo) {
-      fitting::FitResult f;
-      f.model = m;
-      f.status = fitting::FitStatus::bad_input;
-      f.message = rt.note;
-      db::upsert_fit(c, to_fit_record(f, run, db::kScopeAllUndersize, clock.now_s()));
-      ++rep.n_written;
-    }
-  } else {
-    const std::vector<fitting::FitResult> fits = fitting::fit_models(rt.target, todo, options.fit);
+  auto add_note = [&](const std::string& note) {
+    if (!note.empty()) rep.note += (rep.note.empty() ? "" : "; ") + note;
+  };
+  // fitting::fit_models on a target, each result stored by `store` under its curve's scope (`whole`:
+  // a joint fit, or a curve the target does not list).
+  auto fit_and_store = [&](const RunTarget& rt, const std::vector<std::string>& models, int whole,
+                           db::FitId (*store)(db::Connection&, const db::FitRecord&)) {
+    const std::vector<fitting::FitResult> fits = fitting::fit_models(rt.target, models, options.fit);
     const double now = clock.now_s();
     for (const fitting::FitResult& f : fits) {
       const int scope = f.curve_index >= 0 && static_cast<std::size_t>(f.curve_index) < rt.scopes.size()
                             ? rt.scopes[static_cast<std::size_t>(f.curve_index)]
-                            : db::kScopeAllUndersize;
-      db::upsert_fit(c, to_fit_record(f, run, scope, now));
+                            : whole;
+      store(c, to_fit_record(f, run, scope, now));
       ++rep.n_written;
       rep.n_usable += fitting::usable(f.status);
     }
+    return static_cast<int>(fits.size());
+  };
+  if (!todo.empty()) {
+    const RunTarget rt = run_target(db::load_residual_curves(c, run), deck);
+    add_note(rt.note);
+    if (rt.target.curves.empty()) {
+      for (const std::string& m : todo) {
+        fitting::FitResult f;
+        f.model = m;
+        f.status = fitting::FitStatus::bad_input;
+        f.message = rt.note;
+        db::upsert_fit(c, to_fit_record(f, run, db::kScopeAllUndersize, clock.now_s()));
+        ++rep.n_written;
+      }
+    } else {
+      fit_and_store(rt, todo, db::kScopeAllUndersize, &db::upsert_fit);
+    }
+  }
+  if (!interval_todo.empty()) {
+    // An interval that cannot be fitted (no initial mass, above the aperture) gets no row: its reason
+    // is the note, never a row that reads as a model failure.
+    const RunTarget it = interval_target(intervals, deck);
+    add_note(it.note);
+    if (!it.target.curves.empty())
+      rep.n_interval_written = fit_and_store(it, interval_todo, db::kIntervalJoint, &db::upsert_interval_fit);
   }
   if (options.models.empty()) db::clear_fits_pending(c, run);  // the sweep's models are written
   rep.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

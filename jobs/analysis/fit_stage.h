@@ -7,9 +7,18 @@
 //   its class index, and the whole undersize (those classes combined by mass, fitting::combine_by_mass)
 //   as scope = db::kScopeAllUndersize. Joint models (gaudin_trials) fit all passing classes at once and
 //   are stored under scope = db::kScopeAllUndersize with extra_json.joint = true.
+// * Sieve intervals (db::load_interval_curves; scene /output/sieve_intervals_m): every interval
+//   curve is fitted with every model the same way, normalised by the interval's initial mass, and
+//   stored in interval_fits (db::upsert_interval_fit) under its interval index; a joint model fits
+//   all interval curves at once (each at the midpoint of its part below the aperture, [lower_m,
+//   min(upper_m, aperture_m))), stored under db::kIntervalJoint. There is no whole-undersize
+//   interval curve (it is the class undersize). An interval with no initial mass, or whose lower
+//   bound is at or above the clear aperture (nothing can pass), is not fitted and gets no row: the
+//   report's note names it.
 // * Models: FitStageOptions::models if given, else the sweep's fit_models_json, else (empty array)
 //   every registry model. Unknown names are rejected (std::invalid_argument) before anything is written.
-// * Idempotent: without `refit`, a (run, model) pair that already has a fit row is not fitted again;
+// * Idempotent: without `refit`, a (run, model) pair that already has a fit row is not fitted again
+//   (class and interval fit tables each on their own);
 //   with `refit` every requested fit row is recomputed and replaced (db::upsert_fit keeps its id).
 // * A fit failure is a row with its fitting::FitStatus keyword (bad_input, no_passage, ...), never an
 //   exception; a run whose curves cannot be fitted at all (no passing class) gets one bad_input row
@@ -49,6 +58,14 @@ std::optional<fitting::DeckGeometry> deck_geometry_from_scene(std::string_view s
 // Builds the curves to fit from a run's stored classes (db::load_residual_curves) and its scene.
 RunTarget run_target(const std::vector<db::ResidualCurve>& classes, std::optional<fitting::DeckGeometry> deck);
 
+// "<class>[<lower>-<upper> mm]" (4 significant digits): how an interval curve is named in fits,
+// reports and rankings, e.g. "fines[2-2.5 mm]".
+std::string interval_label(const std::string& class_name, double lower_m, double upper_m);
+
+// Interval curves to fit (see the contract above); scopes[i] = interval index, note = the intervals
+// left out and why.
+RunTarget interval_target(const std::vector<db::IntervalCurve>& intervals, std::optional<fitting::DeckGeometry> deck);
+
 // Keywords of `models`, or every registry model when empty; throws std::invalid_argument for an
 // unknown keyword (message lists the valid ones).
 std::vector<std::string> resolve_models(const std::vector<std::string>& models);
@@ -70,11 +87,12 @@ struct FitStageOptions {
 
 struct RunFitReport {
   db::RunId run;
-  int n_written = 0;     // fit rows inserted or replaced
+  int n_written = 0;     // fit rows inserted or replaced (class and interval fits)
+  int n_interval_written = 0;  // of those, sieve-interval fits (interval_fits rows)
   int n_usable = 0;      // of those, usable statuses (ok, at_bound, ambiguous)
-  int n_skipped = 0;     // models skipped because they were already fitted (no refit)
+  int n_skipped = 0;     // models skipped because their class fits were there already (no refit)
   double wall_time_s = 0.0;
-  std::string note;      // RunTarget::note
+  std::string note;      // RunTarget::note of the classes and of the intervals, "; "-separated
   std::size_t position = 0, total = 0;  // fit_runs: this is run `position` (1-based) of `total`
 };
 

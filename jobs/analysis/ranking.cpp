@@ -110,7 +110,9 @@ Ranking rank_stored_fits(db::Connection& c, const RankingOptions& options) {
   std::vector<fitting::RunFits> comparisons;
   std::vector<std::int64_t> comparison_run;
   std::map<std::pair<std::int64_t, int>, std::size_t> index;
-  for (const db::FitRecord& rec : db::list_fits(c, ff)) {
+  // intervals: one comparison per (run, sieve interval), from interval_fits.
+  const bool intervals = options.scope == RankScope::intervals;
+  for (const db::FitRecord& rec : intervals ? db::list_interval_fits(c, ff) : db::list_fits(c, ff)) {
     const bool undersize = rec.scope == db::kScopeAllUndersize;
     if (options.scope == RankScope::undersize && !undersize) continue;
     if (options.scope == RankScope::classes && undersize) continue;
@@ -535,6 +537,11 @@ struct Assembled {
 
 Assembled assemble(db::Connection& c, const BenchmarkOptions& options) {
   Assembled a;
+  // --scope intervals: the blocks are (point, sieve interval), from the interval curves and their
+  // fits (interval_fits; a joint fit under db::kIntervalJoint, which equals kScopeAllUndersize, so
+  // the joint lookup below is the same).
+  const bool intervals = options.scope == RankScope::intervals;
+  static_assert(db::kIntervalJoint == db::kScopeAllUndersize);
   std::map<std::string, int> point_of_json;
   std::map<std::int64_t, RunData> runs;
   for (const db::RunPoint& rp : db::list_run_points(c, options.sweep)) {
@@ -547,7 +554,9 @@ Assembled assemble(db::Connection& c, const BenchmarkOptions& options) {
     RunData rd;
     rd.run = rp.run.value;
     rd.point = it->second;
-    rd.target = run_target(db::load_residual_curves(c, rp.run), deck_geometry_from_scene(rp.params_json));
+    const auto deck = deck_geometry_from_scene(rp.params_json);
+    rd.target = intervals ? interval_target(db::load_interval_curves(c, rp.run), deck)
+                          : run_target(db::load_residual_curves(c, rp.run), deck);
     for (std::size_t i = 0; i < rd.target.target.curves.size(); ++i) {
       const fitting::Curve& cv = rd.target.target.curves[i];
       std::vector<double> r;
@@ -560,7 +569,7 @@ Assembled assemble(db::Connection& c, const BenchmarkOptions& options) {
   db::FitFilter ff;
   ff.sweep = options.sweep;
   std::set<std::string> seen_models;
-  for (const db::FitRecord& rec : db::list_fits(c, ff)) {
+  for (const db::FitRecord& rec : intervals ? db::list_interval_fits(c, ff) : db::list_fits(c, ff)) {
     auto it = runs.find(rec.run_id.value);
     if (it == runs.end()) continue;
     fitting::FitResult f = fit_result_from_record(rec);

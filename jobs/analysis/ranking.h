@@ -30,6 +30,7 @@ enum class RankScope {
   all,        // every class scope and the whole undersize: one comparison each
   undersize,  // scope -1 only (one comparison per run)
   classes,    // size-class scopes only
+  intervals,  // sieve-interval curves only (interval_fits; runs with /output/sieve_intervals_m)
 };
 
 struct RankingOptions {

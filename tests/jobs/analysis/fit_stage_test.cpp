@@ -94,6 +94,107 @@ TEST_F(FitStageTest, FitsEachPassingClassAndTheWholeUndersizeWithTheSweepModels)
   EXPECT_FALSE(extra.at("joint").get<bool>());
 }
 
+// ---- sieve intervals -------------------------------------------------------------------------
+
+// fines (reference 3 mm) spread over three intervals that pass a 5 mm aperture with first-order
+// kinetics k = 2, 1 and 0.5 1/s, and two empty intervals at and above the aperture; coarse (8 mm)
+// only in the top interval (cannot pass). Noise-free.
+db::RunRecord interval_run() {
+  auto first_order = [](double k) { return [k](double t) { return std::exp(-k * t); }; };
+  const std::vector<double> e{0.002, 0.003, 0.004, 0.005, 0.006, 0.009};
+  std::vector<testing::SyntheticInterval> iv;
+  const std::vector<double> fines_mass{0.01, 0.02, 0.015, 0.0, 0.0};
+  const std::vector<double> fines_k{2.0, 1.0, 0.5, 0.0, 0.0};
+  for (int j = 0; j < 5; ++j) iv.push_back({0, e[j], e[j + 1], fines_mass[j], first_order(fines_k[j])});
+  for (int j = 0; j < 5; ++j) iv.push_back({1, e[j], e[j + 1], j == 4 ? 0.05 : 0.0, [](double) { return 1.0; }});
+  return testing::synthetic_interval_run({{"fines", 0.003}, {"coarse", 0.008}}, iv, 6.0, 121);
+}
+
+double param(const db::FitRecord& f, const char* name) { return json::parse(f.params_json).at(name).get<double>(); }
+
+TEST_F(FitStageTest, FitsEveryIntervalCurveLikeAClassAndLeavesClassFitsUnchanged) {
+  const std::string scene = testing::scene_with_deck(kApertureM, 0.001);
+  db::RunRecord plain = interval_run();
+  plain.intervals.clear();
+  for (auto& smp : plain.samples) {
+    smp.interval_mass_kg.clear();
+    smp.interval_count.clear();
+  }
+  const auto with = testing::store_sweep(c(), "with", R"(["first_order","weibull"])", {StoredJob{scene, "{}", interval_run()}});
+  const auto without = testing::store_sweep(c(), "without", R"(["first_order","weibull"])", {StoredJob{scene, "{}", plain}});
+  const RunFitReport rep = fit_run(c(), with[0]);
+  fit_run(c(), without[0]);
+  // 3 passing intervals x 2 models; the class fits: fines and the undersize x 2 models.
+  EXPECT_EQ(rep.n_interval_written, 6);
+  EXPECT_EQ(rep.n_written, 4 + 6);
+  // The intervals left out are named with their reason, in the report, not as rows.
+  EXPECT_NE(rep.note.find("no initial mass: coarse[2-3 mm], coarse[3-4 mm], coarse[4-5 mm]"), std::string::npos)
+      << rep.note;
+  EXPECT_NE(rep.note.find("at or above the aperture (nothing can pass): fines[5-6 mm], fines[6-9 mm], coarse[5-6 mm], "
+                          "coarse[6-9 mm]"),
+            std::string::npos)
+      << rep.note;
+
+  db::FitFilter fw;
+  fw.run_id = with[0];
+  const auto ivf = by_scope_model(db::list_interval_fits(c(), fw));
+  ASSERT_EQ(ivf.size(), 6u);
+  // Exact first-order curves, normalised by each interval's own initial mass: k comes back to the
+  // optimiser's tolerance (measured: within 1e-15 relative). A 1e-5 relative band is far outside
+  // rounding and far inside what a wrong curve (the neighbours' k differ by a factor 2) or a wrong
+  // normalisation (the class's W0 instead of the interval's: R(0) = 0.2-0.4, not first order) gives.
+  const std::map<int, double> k_true{{0, 2.0}, {1, 1.0}, {2, 0.5}};
+  for (const auto& [j, k] : k_true) {
+    const db::FitRecord& f = ivf.at({j, "first_order"});
+    EXPECT_EQ(f.status, "ok") << j << ": " << f.message;
+    EXPECT_NEAR(param(f, "k_per_s"), k, 1e-5 * k) << j;
+    EXPECT_EQ(f.n_points, 121);
+    EXPECT_EQ(ivf.count({j, "weibull"}), 1u);
+  }
+  EXPECT_EQ(json::parse(ivf.at({1, "first_order"}).extra_json).at("curve_label"), "fines[3-4 mm]");
+
+  // Class fits of the run with intervals are those of the same run without them, bit for bit.
+  db::FitFilter fo;
+  fo.run_id = without[0];
+  const auto cw = by_scope_model(db::list_fits(c(), fw));
+  const auto co = by_scope_model(db::list_fits(c(), fo));
+  ASSERT_EQ(cw.size(), 4u);
+  ASSERT_EQ(co.size(), cw.size());
+  for (const auto& [key, f] : co) {
+    ASSERT_EQ(cw.count(key), 1u);
+    EXPECT_EQ(cw.at(key).status, f.status);
+    EXPECT_EQ(cw.at(key).params_json, f.params_json);
+    EXPECT_EQ(cw.at(key).rmse, f.rmse);
+  }
+  EXPECT_TRUE(db::list_interval_fits(c(), fo).empty());
+}
+
+// A joint model fits all interval curves at once (each at the midpoint of its passing part) under
+// db::kIntervalJoint; a second pass writes nothing; interval fits lost in between (a worker killed
+// after the class fits) are written again without refitting the classes.
+TEST_F(FitStageTest, JointIntervalFitAndIdempotence) {
+  const auto runs = testing::store_sweep(c(), "s", R"(["first_order","gaudin_trials"])",
+                                         {StoredJob{testing::scene_with_deck(kApertureM, 0.001), "{}", interval_run()}});
+  const RunFitReport rep = fit_run(c(), runs[0]);
+  EXPECT_EQ(rep.n_interval_written, 3 + 1);
+  const auto ivf = by_scope_model(db::list_interval_fits(c()));
+  ASSERT_EQ(ivf.count({db::kIntervalJoint, "gaudin_trials"}), 1u);
+  EXPECT_TRUE(json::parse(ivf.at({db::kIntervalJoint, "gaudin_trials"}).extra_json).at("joint").get<bool>());
+  EXPECT_EQ(ivf.count({0, "gaudin_trials"}), 0u);
+
+  const RunFitReport again = fit_run(c(), runs[0]);
+  EXPECT_EQ(again.n_written, 0);
+  EXPECT_EQ(again.n_skipped, 2);
+
+  c().exec("DELETE FROM interval_fits");
+  const auto class_ids = by_scope_model(db::list_fits(c()));
+  const RunFitReport redo = fit_run(c(), runs[0]);
+  EXPECT_EQ(redo.n_written, 4);
+  EXPECT_EQ(redo.n_interval_written, 4);
+  EXPECT_EQ(db::list_interval_fits(c()).size(), 4u);
+  for (const auto& [key, f] : by_scope_model(db::list_fits(c()))) EXPECT_EQ(f.fitted_at, class_ids.at(key).fitted_at);
+}
+
 TEST_F(FitStageTest, SecondPassWritesNothingAndRefitReplacesRowsKeepingIds) {
   const auto runs = testing::store_sweep(c(), "s", R"(["first_order"])",
                                          {StoredJob{testing::scene_with_deck(kApertureM, 0.001), "{}", three_class_run()}});

@@ -54,6 +54,53 @@ inline db::RunRecord synthetic_run(const std::vector<SyntheticClass>& classes, d
   return r;
 }
 
+// One sieve interval of a synthetic run: the share of class `size_class` in [lower_m, upper_m) with
+// initial mass initial_mass_kg (0: an empty interval) following R(t_s).
+struct SyntheticInterval {
+  int size_class = 0;
+  double lower_m = 0.0, upper_m = 0.0;
+  double initial_mass_kg = 0.0;
+  std::function<double(double)> r;
+};
+
+// Noise-free run of classes made of sieve intervals: interval mass m0 R(t) exactly, counts
+// round(mass / 1 g); each class's mass and count are the sums of its intervals (in interval order,
+// so they add up as db::validate_run_record demands). `classes` gives name and reference diameter.
+inline db::RunRecord synthetic_interval_run(const std::vector<std::pair<std::string, double>>& classes,
+                                            const std::vector<SyntheticInterval>& intervals, double t_end_s,
+                                            int n_samples) {
+  constexpr double kParticleMassKg = 1e-3;
+  db::RunRecord r;
+  r.solver_version = "test+synthetic";
+  r.git_hash = "test";
+  for (const auto& [name, d] : classes) r.classes.push_back({name, d, kParticleMassKg, 0, 0.0});
+  for (const auto& iv : intervals) r.intervals.push_back({iv.size_class, iv.lower_m, iv.upper_m, 0, 0.0});
+  for (int i = 0; i < n_samples; ++i) {
+    db::SampleRecord s;
+    s.t_s = t_end_s * i / (n_samples - 1);
+    s.mass_kg.assign(classes.size(), 0.0);
+    s.count.assign(classes.size(), 0);
+    for (const auto& iv : intervals) {
+      const double m = iv.initial_mass_kg > 0 ? iv.initial_mass_kg * iv.r(s.t_s) : 0.0;
+      const int n = static_cast<int>(std::lround(m / kParticleMassKg));
+      s.interval_mass_kg.push_back(m);
+      s.interval_count.push_back(n);
+      s.mass_kg[static_cast<std::size_t>(iv.size_class)] += m;
+      s.count[static_cast<std::size_t>(iv.size_class)] += n;
+    }
+    r.samples.push_back(s);
+  }
+  for (std::size_t j = 0; j < intervals.size(); ++j) {
+    r.intervals[j].initial_mass_kg = r.samples.front().interval_mass_kg[j];
+    r.intervals[j].initial_count = r.samples.front().interval_count[j];
+  }
+  for (std::size_t k = 0; k < classes.size(); ++k) {
+    r.classes[k].initial_mass_kg = r.samples.front().mass_kg[k];
+    r.classes[k].initial_count = r.samples.front().count[k];
+  }
+  return r;
+}
+
 // Scene JSON with the keys the fitting stage reads (deck surface) and v_runs extracts.
 inline std::string scene_with_deck(double aperture_m, double bar_width_m, double frequency_hz = 25.0) {
   nlohmann::json j = nlohmann::json::parse(db::testing::scene_json(frequency_hz, 0.002, aperture_m));

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -251,6 +252,64 @@ TEST(BenchmarkStored, PointsSeedsJointAndWindowedFitsRanked) {
   EXPECT_EQ(a.score, "aicc");
   EXPECT_TRUE(std::none_of(a.models.begin(), a.models.end(),
                            [](const auto& x) { return x.model == "gaudin_trials" || x.model == "power_law"; }));
+}
+
+
+// --scope intervals: the blocks are (point, sieve interval) from the interval fits, named by the
+// interval's label; the default scope is the classes and the undersize as before. 2 points x 2
+// seeds; fines in three passing intervals with first-order k = (2, 1, 0.5) (1 + 0.05 seed) 1/s, the
+// last one [4, 6) mm straddling the 5 mm aperture, coarse (cannot pass) in the top one. Noise-free
+// curves, so the seeds differ only by k.
+TEST(BenchmarkStored, IntervalScopeRanksTheSieveIntervals) {
+  fitting::silence_logging();
+  db::testing::TempDb db;
+  db::Connection c = db.open_migrated();
+  std::vector<StoredJob> jobs;
+  for (int p = 0; p < 2; ++p) {
+    const double f_hz = 20.0 + 5.0 * p;
+    for (int s = 0; s < 2; ++s) {
+      nlohmann::json scene = nlohmann::json::parse(testing::scene_with_deck(0.005, 0.001, f_hz));
+      scene["run"]["seed"] = s;
+      const double speed = (1.0 + 0.2 * p) * (1.0 + 0.05 * s);
+      auto fo = [speed](double k) { return [k, speed](double t) { return std::exp(-k * speed * t); }; };
+      const auto run = testing::synthetic_interval_run(
+          {{"fines", 0.003}, {"coarse", 0.008}},
+          {{0, 0.002, 0.003, 0.01, fo(2.0)},
+           {0, 0.003, 0.004, 0.02, fo(1.0)},
+           {0, 0.004, 0.006, 0.015, fo(0.5)},
+           {0, 0.006, 0.009, 0.0, fo(0.0)},
+           {1, 0.002, 0.003, 0.0, fo(0.0)},
+           {1, 0.003, 0.004, 0.0, fo(0.0)},
+           {1, 0.004, 0.006, 0.0, fo(0.0)},
+           {1, 0.006, 0.009, 0.05, [](double) { return 1.0; }}},
+          3.0, 61);
+      jobs.push_back({scene.dump(), nlohmann::json{{"/motion/frequency_hz", f_hz}}.dump(), run});
+    }
+  }
+  testing::store_sweep(c, "iv", R"(["first_order","weibull","gaudin_trials"])", jobs);
+  fit_runs(c, {}, {});
+  BenchmarkOptions o;
+  o.n_resamples = 1000;
+  o.breakdown = false;
+  o.scope = RankScope::intervals;
+  const Benchmark b = benchmark(c, o).overall;
+  EXPECT_EQ(b.n_runs, 4);
+  EXPECT_EQ(b.n_points, 2);
+  EXPECT_EQ(b.n_blocks, 2 * 3);  // the coarse interval cannot pass: no curve, no block
+  std::set<std::string> curves;
+  for (const BlockNoise& n : b.noise) curves.insert(n.curve);
+  EXPECT_EQ(curves, (std::set<std::string>{"fines[2-3 mm]", "fines[3-4 mm]", "fines[4-6 mm]"}));
+  ASSERT_EQ(b.models.size(), 3u);
+  for (const ModelBenchmark& m : b.models) {
+    EXPECT_EQ(m.n_blocks, 6) << m.model;  // the joint fit (db::kIntervalJoint) predicts every interval
+    EXPECT_EQ(m.n_failures, 0) << m.model;
+    EXPECT_TRUE(std::isfinite(m.cross_seed_error)) << m.model;
+  }
+
+  o.scope = RankScope::all;
+  const Benchmark classes = benchmark(c, o).overall;
+  EXPECT_EQ(classes.n_blocks, 2 * 2);  // fines and the undersize, as without intervals
+  for (const BlockNoise& n : classes.noise) EXPECT_EQ(n.curve.find("mm]"), std::string::npos) << n.curve;
 }
 
 }  // namespace
