@@ -101,6 +101,10 @@ json run_result_to_json(const solver::RunResult& result) {
                        {"mass_kg", doubles(s.mass_kg)},
                        {"count", s.count},
                        {"kinetic_energy_j", double_to_json(s.kinetic_energy_j)}});
+    if (!result.intervals.empty()) {
+      samples.back()["interval_mass_kg"] = doubles(s.interval_mass_kg);
+      samples.back()["interval_count"] = s.interval_count;
+    }
   }
   json ids = json::array(), classes_of = json::array(), times = json::array();
   for (const auto& p : result.passages) {
@@ -121,18 +125,41 @@ json run_result_to_json(const solver::RunResult& result) {
                    {"particle_id", result.instability->particle_id},
                    {"cause", result.instability->cause}};
   }
-  return {{"classes", std::move(classes)},
+  json out = {{"classes", std::move(classes)},
           {"samples", std::move(samples)},
           {"passages", {{"particle_id", std::move(ids)}, {"size_class", std::move(classes_of)}, {"t_s", std::move(times)}}},
           {"diagnostics", std::move(diagnostics)},
           {"stop_reason", std::string(stop)},
           {"instability", std::move(instability)}};
+  // Sieve intervals (optional key: files without it stay valid): class-major as in the result.
+  if (!result.intervals.empty()) {
+    json intervals = json::array();
+    for (const auto& iv : result.intervals) {
+      intervals.push_back({{"size_class", iv.size_class},
+                           {"lower_m", double_to_json(iv.lower_m)},
+                           {"upper_m", double_to_json(iv.upper_m)},
+                           {"initial_count", iv.initial_count},
+                           {"initial_mass_kg", double_to_json(iv.initial_mass_kg)}});
+    }
+    out["intervals"] = std::move(intervals);
+  }
+  return out;
 }
 
 solver::RunResult run_result_from_json(const json& value) {
   const JsonReader root(value, "");
-  root.expect_object({"classes", "samples", "passages", "diagnostics", "stop_reason", "instability"});
+  root.expect_object({"classes", "samples", "passages", "diagnostics", "stop_reason", "instability", "intervals"});
   solver::RunResult out;
+
+  if (root.has("intervals")) {
+    const JsonReader intervals = root.at("intervals");
+    for (std::size_t j = 0; j < intervals.size(); ++j) {
+      const JsonReader iv = intervals.at(j);
+      iv.expect_object({"size_class", "lower_m", "upper_m", "initial_count", "initial_mass_kg"});
+      out.intervals.push_back({iv.at("size_class").as_int(), iv.at("lower_m").as_double(), iv.at("upper_m").as_double(),
+                               iv.at("initial_count").as_int(), iv.at("initial_mass_kg").as_double()});
+    }
+  }
 
   const JsonReader classes = root.at("classes");
   for (std::size_t i = 0; i < classes.size(); ++i) {
@@ -154,7 +181,7 @@ solver::RunResult run_result_from_json(const json& value) {
   const JsonReader samples = root.at("samples");
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const JsonReader s = samples.at(i);
-    s.expect_object({"t_s", "mass_kg", "count", "kinetic_energy_j"});
+    s.expect_object({"t_s", "mass_kg", "count", "kinetic_energy_j", "interval_mass_kg", "interval_count"});
     solver::ResidualSample sample;
     sample.t_s = s.at("t_s").as_double();
     sample.mass_kg = read_doubles(s.at("mass_kg"));
@@ -162,6 +189,16 @@ solver::RunResult run_result_from_json(const json& value) {
     sample.kinetic_energy_j = s.at("kinetic_energy_j").as_double();
     if (sample.mass_kg.size() != out.classes.size()) s.at("mass_kg").fail("needs one value per class");
     if (sample.count.size() != out.classes.size()) s.at("count").fail("needs one value per class");
+    if (!out.intervals.empty()) {
+      sample.interval_mass_kg = read_doubles(s.at("interval_mass_kg"));
+      sample.interval_count = read_ints(s.at("interval_count"));
+      if (sample.interval_mass_kg.size() != out.intervals.size())
+        s.at("interval_mass_kg").fail("needs one value per sieve interval");
+      if (sample.interval_count.size() != out.intervals.size())
+        s.at("interval_count").fail("needs one value per sieve interval");
+    } else if (s.has("interval_mass_kg") || s.has("interval_count")) {
+      s.at(s.has("interval_mass_kg") ? "interval_mass_kg" : "interval_count").fail("given without /intervals");
+    }
     out.samples.push_back(std::move(sample));
   }
 

@@ -41,6 +41,19 @@ void expect_identical(const solver::RunResult& a, const solver::RunResult& b) {
     }
     EXPECT_EQ(a.samples[i].count, b.samples[i].count);
     expect_same_bits(a.samples[i].kinetic_energy_j, b.samples[i].kinetic_energy_j, "kinetic_energy_j");
+    ASSERT_EQ(a.samples[i].interval_mass_kg.size(), b.samples[i].interval_mass_kg.size());
+    for (std::size_t j = 0; j < a.samples[i].interval_mass_kg.size(); ++j) {
+      expect_same_bits(a.samples[i].interval_mass_kg[j], b.samples[i].interval_mass_kg[j], "interval_mass_kg");
+    }
+    EXPECT_EQ(a.samples[i].interval_count, b.samples[i].interval_count);
+  }
+  ASSERT_EQ(a.intervals.size(), b.intervals.size());
+  for (std::size_t j = 0; j < a.intervals.size(); ++j) {
+    EXPECT_EQ(a.intervals[j].size_class, b.intervals[j].size_class);
+    expect_same_bits(a.intervals[j].lower_m, b.intervals[j].lower_m, "lower_m");
+    expect_same_bits(a.intervals[j].upper_m, b.intervals[j].upper_m, "upper_m");
+    EXPECT_EQ(a.intervals[j].initial_count, b.intervals[j].initial_count);
+    expect_same_bits(a.intervals[j].initial_mass_kg, b.intervals[j].initial_mass_kg, "interval initial_mass_kg");
   }
   ASSERT_EQ(a.passages.size(), b.passages.size());
   for (std::size_t i = 0; i < a.passages.size(); ++i) {
@@ -105,6 +118,27 @@ std::string error_pointer(const nlohmann::json& doc) {
     return e.pointer();
   }
   return "(no error)";
+}
+
+// Sieve intervals travel in the result file too (the Slurm path stores what a local worker does);
+// a file without them stays valid, and interval values without /intervals are refused.
+TEST(SlurmRunResultJson, SieveIntervalsRoundTripBitExactly) {
+  std::mt19937_64 rng(20261217);
+  solver::RunResult r;
+  r.classes = {slurm::testing::sphere_class("a", 3e-3, 1e-6, 2, 2e-6)};
+  r.intervals = {{0, 0.002, 0.003, 1, 1e-6}, {0, 0.003, 0.004, 1, 1e-6}};
+  for (int i = 0; i < 50; ++i) {
+    const double m0 = std::bit_cast<double>(rng() >> 2), m1 = std::bit_cast<double>(rng() >> 2);
+    r.samples.push_back({0.01 * i, {m0 + m1}, {2}, 0.0, {m0, m1}, {1, 1}});
+  }
+  const nlohmann::json doc = run_result_to_json(r);
+  expect_identical(r, run_result_from_json(nlohmann::json::parse(doc.dump())));
+  nlohmann::json stray = run_result_to_json(slurm::testing::sample_run_result());
+  stray["samples"][0]["interval_count"] = {1};
+  EXPECT_EQ(error_pointer(stray), "/samples/0/interval_count");
+  nlohmann::json short_row = doc;
+  short_row["samples"][3]["interval_mass_kg"] = {1e-6};
+  EXPECT_EQ(error_pointer(short_row), "/samples/3/interval_mass_kg");
 }
 
 TEST(SlurmRunResultJson, BadDocumentsNameTheField) {
