@@ -8,7 +8,7 @@ function(integration_test stem)
 endfunction()
 
 foreach(stem service_test submit_input_test chart_test study_test fuzz_input_test rank_demo_test
-             predict_test file_safety_test)
+             predict_test file_safety_test sieve_intervals_test)
   integration_test(${stem})
 endforeach()
 
