@@ -55,8 +55,11 @@ Action setup_rank(CLI::App& app) {
   return [o]() {
     const jobs::BenchmarkReport r = jobs::benchmark_database(o->db, o->sweep, o->benchmark);
     if (r.overall.n_runs == 0 || r.overall.models.empty()) {
-      throw std::runtime_error("no fits to rank in " + o->db + (o->sweep.empty() ? "" : " for sweep " + o->sweep) +
-                               " (run `sievebench fit` first)" +
+      const bool intervals = o->benchmark.scope == jobs::RankScope::intervals;
+      throw std::runtime_error(std::string(intervals ? "no sieve-interval fits" : "no fits") + " to rank in " + o->db +
+                               (o->sweep.empty() ? "" : " for sweep " + o->sweep) +
+                               (intervals ? " (scenes need /output/sieve_intervals_m; run `sievebench fit` first)"
+                                          : " (run `sievebench fit` first)") +
                                (r.overall.verdict.empty() ? std::string() : ": " + r.overall.verdict));
     }
     print_benchmark(r, o->format, std::cout, o->table);

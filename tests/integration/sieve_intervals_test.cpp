@@ -88,6 +88,19 @@ TEST(IntegrationSieveIntervals, StoredFittedAndRankedThroughTheQueue) {
   for (const auto& n : j.at("noise_floor_blocks")) curves.insert(n.at("curve").get<std::string>());
   EXPECT_EQ(curves, (std::set<std::string>{"fines[2-3 mm]", "fines[3-4 mm]"}));
 
+  // Without interval fits (a sweep of plain classes) the request is a clear error.
+  Sandbox plain;
+  nlohmann::json sweep = interval_sweep();
+  sweep["base"].erase("output");
+  sweep["base"]["particles"]["classes"][0] = {{"name", "fines"}, {"diameter_m", 0.003}, {"count", 24}};
+  plain.write("sweep.json", sweep.dump());
+  ASSERT_EQ(plain.run({"submit", "sweep.json"}).exit_code, 0);
+  ASSERT_EQ(plain.run({"work", "-j", "2", "--quiet"}, {}, 120).exit_code, 0);
+  const auto none = plain.run({"rank", "--scope", "intervals"}, {}, 60);
+  EXPECT_NE(none.exit_code, 0);
+  EXPECT_NE(none.err.find("no sieve-interval fits to rank"), std::string::npos) << none.err;
+  EXPECT_EQ(plain.scalar("SELECT count(*) FROM sieve_intervals"), 0);
+
   const auto by_class = box.run({"rank", "--format", "json"}, {}, 60);
   ASSERT_EQ(by_class.exit_code, 0) << by_class.err;
   EXPECT_EQ(by_class.out.find("mm]"), std::string::npos);
