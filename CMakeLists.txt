@@ -20,7 +20,8 @@ option(SIEVEBENCH_SANITIZE "Build with address and undefined-behaviour sanitizer
 # Precompiled third-party headers per library target (./bootstrap.sh turns them on). nlohmann/json,
 # CLI11, Eigen and Ceres each cost a translation unit 1-3 s of parsing; a target parses them once.
 # Off by default: ccache caches such builds only with extra sloppiness settings.
-option(SIEVEBENCH_PCH "Precompile the heavy third-party headers of each target" OFF)
+option(SIEVEBENCH_PCH "Precompile the heavy third-party headers of each library and of the binary" OFF)
+option(SIEVEBENCH_UNITY "Compile each library and the binary as unity translation units of up to 8 sources" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)
@@ -38,12 +39,23 @@ if(SIEVEBENCH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# sievebench_precompile(TARGET HEADER...): the target's precompiled headers when SIEVEBENCH_PCH is on.
-# Only headers that no source of the target configures by macros beforehand (none of ours does).
-function(sievebench_precompile target)
+# sievebench_build_speed(TARGET HEADER...): how a library or the binary is compiled by the set-up
+# (bootstrap.sh turns both options on; a plain configure keeps one translation unit per source, which
+# rebuilds least after an edit and catches a source that lacks an include).
+# - SIEVEBENCH_PCH: HEADER... (third-party) and a few standard headers precompiled for the target. Only
+#   headers that no source of the target configures by macros beforehand (none of ours does).
+# - SIEVEBENCH_UNITY: up to 8 sources of the target compiled as one translation unit. Every source of
+#   the binary generates the same inline code of CLI11 and nlohmann/json (a 40-line command took 9 s
+#   at -O3, 7 s even at -O0); a batch generates it once, which halves the full build (BENCHMARKS.md,
+#   "Fresh machine"). Names with internal linkage must therefore be unique within a target: a helper
+#   two sources need belongs in a header, not in two anonymous namespaces.
+function(sievebench_build_speed target)
   if(SIEVEBENCH_PCH)
     target_precompile_headers(${target} PRIVATE <algorithm> <cmath> <map> <optional> <string> <variant>
                               <vector> ${ARGN})
+  endif()
+  if(SIEVEBENCH_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   endif()
 endfunction()
 

@@ -40,4 +40,4 @@ add_executable(sievebench
 target_include_directories(sievebench PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(sievebench PRIVATE sievebench::jobs sievebench::slurm CLI11::CLI11 nlohmann_json::nlohmann_json
                       sievebench_version sievebench_warnings)
-sievebench_precompile(sievebench <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
+sievebench_build_speed(sievebench <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)

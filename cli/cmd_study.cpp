@@ -22,12 +22,6 @@
 namespace sievebench::cli {
 namespace {
 
-std::string setting_text(const std::vector<jobs::AxisValue>& s) {
-  std::string out;
-  for (const auto& [p, v] : s) out += (out.empty() ? "" : ", ") + p + " = " + v;
-  return out.empty() ? std::string("(base scene)") : out;
-}
-
 // Numbers as numbers, JSON strings unquoted, anything else (objects) as its JSON text.
 Cell axis_cell(const std::string& value_json) {
   const nlohmann::json v = nlohmann::json::parse(value_json, nullptr, false);
@@ -83,7 +77,7 @@ std::string header_text(const jobs::Study& s) {
       std::vector<jobs::AxisValue> numerical;
       for (const auto& av : s.settings[static_cast<std::size_t>(r)].setting)
         if (jobs::is_numerical_setting(av.first)) numerical.push_back(av);
-      const std::string t = setting_text(numerical);
+      const std::string t = jobs::setting_text(numerical, "(base scene)");
       if (refs.find(t) == std::string::npos) refs += (refs.empty() ? "" : "; ") + t;
     }
     h += refs + " (" + s.reference_rule + ")";
@@ -184,7 +178,7 @@ Action setup_study(CLI::App& app) {
         print_table(t, Format::table, std::cout);
         for (const jobs::SettingSummary& x : s.settings) {
           if (!x.failure_message.empty()) {
-            std::cout << jobs::to_string(x.verdict) << " " << setting_text(x.setting) << ": " << x.failure_message << "\n";
+            std::cout << jobs::to_string(x.verdict) << " " << jobs::setting_text(x.setting, "(base scene)") << ": " << x.failure_message << "\n";
           }
         }
         break;

@@ -1,7 +1,6 @@
 #include "cli/run_output.h"
 
 #include <algorithm>
-#include <charconv>
 #include <iomanip>
 #include <string>
 
@@ -9,15 +8,6 @@
 #include "jobs/io/csv.h"
 
 namespace sievebench::cli {
-namespace {
-
-std::string exact(double v) {
-  char buffer[64];
-  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, r.ptr);
-}
-
-}  // namespace
 
 const char* stop_reason_name(solver::StopReason reason) {
   switch (reason) {
@@ -36,20 +26,20 @@ void write_residual_csv(const solver::RunResult& result, std::ostream& out) {
   }
   // Sieve intervals (scene /output/sieve_intervals_m): CLASS_LOWER_UPPER_mass_kg, ..._count (edges in m).
   for (const auto& iv : result.intervals) {
-    const std::string name = result.classes[static_cast<std::size_t>(iv.size_class)].name + "_" + exact(iv.lower_m) +
-                             "_" + exact(iv.upper_m);
+    const std::string name = result.classes[static_cast<std::size_t>(iv.size_class)].name + "_" + jobs::round_trip_text(iv.lower_m) +
+                             "_" + jobs::round_trip_text(iv.upper_m);
     out << ',' << name << "_mass_kg," << name << "_count";
   }
   out << ",kinetic_energy_j\n";
   for (const auto& s : result.samples) {
-    out << exact(s.t_s);
+    out << jobs::round_trip_text(s.t_s);
     for (std::size_t k = 0; k < result.classes.size(); ++k) {
       const double m0 = result.classes[k].initial_mass_kg;
-      out << ',' << exact(s.mass_kg[k]) << ',' << s.count[k] << ','
-          << exact(m0 > 0 ? s.mass_kg[k] / m0 : 0.0);
+      out << ',' << jobs::round_trip_text(s.mass_kg[k]) << ',' << s.count[k] << ','
+          << jobs::round_trip_text(m0 > 0 ? s.mass_kg[k] / m0 : 0.0);
     }
-    for (std::size_t j = 0; j < s.interval_mass_kg.size(); ++j) out << ',' << exact(s.interval_mass_kg[j]) << ',' << s.interval_count[j];
-    out << ',' << exact(s.kinetic_energy_j) << '\n';
+    for (std::size_t j = 0; j < s.interval_mass_kg.size(); ++j) out << ',' << jobs::round_trip_text(s.interval_mass_kg[j]) << ',' << s.interval_count[j];
+    out << ',' << jobs::round_trip_text(s.kinetic_energy_j) << '\n';
   }
 }
 
@@ -102,22 +92,22 @@ void write_vtk_frame(const solver::Frame& frame, const std::filesystem::path& fi
 
 void write_vtk_text(const solver::Frame& frame, std::ostream& out) {
   const std::size_t n = frame.id.size();
-  out << "# vtk DataFile Version 3.0\nsievebench t_s=" << exact(frame.t_s)
+  out << "# vtk DataFile Version 3.0\nsievebench t_s=" << jobs::round_trip_text(frame.t_s)
       << "\nASCII\nDATASET POLYDATA\nPOINTS " << n << " double\n";
   for (std::size_t i = 0; i < n; ++i) {
-    out << exact(frame.x_m[i]) << ' ' << exact(frame.y_m[i]) << ' ' << exact(frame.z_m[i]) << '\n';
+    out << jobs::round_trip_text(frame.x_m[i]) << ' ' << jobs::round_trip_text(frame.y_m[i]) << ' ' << jobs::round_trip_text(frame.z_m[i]) << '\n';
   }
   out << "VERTICES " << n << ' ' << 2 * n << '\n';
   for (std::size_t i = 0; i < n; ++i) out << "1 " << i << '\n';
   out << "POINT_DATA " << n << "\nSCALARS radius_m double 1\nLOOKUP_TABLE default\n";
-  for (double r : frame.radius_m) out << exact(r) << '\n';
+  for (double r : frame.radius_m) out << jobs::round_trip_text(r) << '\n';
   out << "SCALARS size_class int 1\nLOOKUP_TABLE default\n";
   for (int c : frame.size_class) out << c << '\n';
   out << "SCALARS id int 1\nLOOKUP_TABLE default\n";
   for (int id : frame.id) out << id << '\n';
   out << "VECTORS velocity_m_s double\n";
   for (std::size_t i = 0; i < n; ++i) {
-    out << exact(frame.vx_m_s[i]) << ' ' << exact(frame.vy_m_s[i]) << ' ' << exact(frame.vz_m_s[i])
+    out << jobs::round_trip_text(frame.vx_m_s[i]) << ' ' << jobs::round_trip_text(frame.vy_m_s[i]) << ' ' << jobs::round_trip_text(frame.vz_m_s[i])
         << '\n';
   }
 }
@@ -128,7 +118,7 @@ void write_series_index(const std::filesystem::path& dir,
     out << "{\n  \"file-series-version\": \"1.0\",\n  \"files\": [";
     for (std::size_t i = 0; i < frames.size(); ++i) {
       out << (i ? ",\n" : "\n") << "    {\"name\": \"" << frames[i].second << "\", \"time\": "
-          << exact(frames[i].first) << "}";
+          << jobs::round_trip_text(frames[i].first) << "}";
     }
     out << "\n  ]\n}\n";
   });

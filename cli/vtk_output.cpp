@@ -2,7 +2,6 @@
 
 #include <array>
 #include <bit>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -16,6 +15,7 @@
 #include <variant>
 
 #include "jobs/io/atomic_file.h"
+#include "jobs/io/csv.h"
 #include "solver/deck/deck_geometry.h"
 #include "solver/deck/deck_motion.h"
 
@@ -23,12 +23,6 @@ namespace sievebench::cli {
 namespace {
 
 static_assert(std::endian::native == std::endian::little, "the .vtp writer declares LittleEndian");
-
-std::string exact(double v) {
-  char buffer[64];
-  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, r.ptr);
-}
 
 // One DataArray of the appended block: its XML attributes and its raw bytes.
 struct Array {
@@ -107,7 +101,7 @@ std::string to_vtp(const Polydata& pd) {
   if (std::isfinite(pd.time_s)) {
     // Field data inline (ASCII, one value): readers show it as the time of the piece.
     xml << "    <FieldData>\n      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">"
-        << exact(pd.time_s) << "</DataArray>\n    </FieldData>\n";
+        << jobs::round_trip_text(pd.time_s) << "</DataArray>\n    </FieldData>\n";
   }
   xml << "    <Piece NumberOfPoints=\"" << pd.x.size() << "\" NumberOfVerts=\"" << pd.verts.size()
       << "\" NumberOfLines=\"" << pd.lines.size() << "\" NumberOfStrips=\"0\" NumberOfPolys=\"" << pd.polys.size()
@@ -273,8 +267,8 @@ void write_pvd(const std::filesystem::path& dir, const std::vector<VtpFrameFiles
     << "  <Collection>\n";
   // File names are ours (frame_/deck_ + digits): nothing to escape.
   for (const auto& f : frames) {
-    x << "    <DataSet timestep=\"" << exact(f.t_s) << "\" part=\"0\" file=\"" << f.particles << "\"/>\n"
-      << "    <DataSet timestep=\"" << exact(f.t_s) << "\" part=\"1\" file=\"" << f.deck << "\"/>\n";
+    x << "    <DataSet timestep=\"" << jobs::round_trip_text(f.t_s) << "\" part=\"0\" file=\"" << f.particles << "\"/>\n"
+      << "    <DataSet timestep=\"" << jobs::round_trip_text(f.t_s) << "\" part=\"1\" file=\"" << f.deck << "\"/>\n";
   }
   x << "  </Collection>\n</VTKFile>\n";
   jobs::write_file_atomic(dir / "frames.pvd", x.str());

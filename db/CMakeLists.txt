@@ -14,4 +14,4 @@ add_library(sievebench_db STATIC
 add_library(sievebench::db ALIAS sievebench_db)
 target_include_directories(sievebench_db PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sievebench_db PUBLIC SQLite::SQLite3 PRIVATE sievebench_warnings)
-sievebench_precompile(sievebench_db <sqlite3.h>)
+sievebench_build_speed(sievebench_db <sqlite3.h>)

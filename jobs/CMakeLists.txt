@@ -23,7 +23,7 @@ target_include_directories(sievebench_jobs_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sievebench_jobs_io
   PUBLIC sievebench::solver nlohmann_json::nlohmann_json
   PRIVATE OpenSSL::Crypto sievebench_warnings)
-sievebench_precompile(sievebench_jobs_io <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
+sievebench_build_speed(sievebench_jobs_io <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
 
 # Gauge scenes (documents/gauge_scene.h) embedded at configure time; re-run when a file changes.
 set(GAUGE_SCENE_FILES g1.json g2.json g3.json G1_packing.csv)
@@ -50,7 +50,7 @@ add_library(sievebench_jobs_documents STATIC
 target_link_libraries(sievebench_jobs_documents
   PUBLIC sievebench_jobs_io sievebench::solver sievebench::fitting sievebench::db
   PRIVATE sievebench_version sievebench_warnings)
-sievebench_precompile(sievebench_jobs_documents <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
+sievebench_build_speed(sievebench_jobs_documents <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
 
 add_library(sievebench_jobs_analysis STATIC
   analysis/auto_resolution.cpp
@@ -63,7 +63,7 @@ add_library(sievebench_jobs_analysis STATIC
 target_link_libraries(sievebench_jobs_analysis
   PUBLIC sievebench_jobs_documents sievebench::fitting sievebench::db
   PRIVATE sievebench_warnings)
-sievebench_precompile(sievebench_jobs_analysis <nlohmann/json.hpp> <Eigen/Dense> <filesystem> <ceres/ceres.h>)
+sievebench_build_speed(sievebench_jobs_analysis <nlohmann/json.hpp> <Eigen/Dense> <filesystem> <ceres/ceres.h>)
 
 add_library(sievebench_jobs_charts STATIC
   charts/chart.cpp
@@ -79,7 +79,7 @@ add_library(sievebench_jobs_charts STATIC
 target_link_libraries(sievebench_jobs_charts
   PUBLIC sievebench_jobs_analysis
   PRIVATE sievebench_warnings)
-sievebench_precompile(sievebench_jobs_charts <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
+sievebench_build_speed(sievebench_jobs_charts <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
 
 add_library(sievebench_jobs_execution STATIC
   execution/attempt.cpp
@@ -92,7 +92,7 @@ add_library(sievebench_jobs_execution STATIC
 target_link_libraries(sievebench_jobs_execution
   PUBLIC sievebench_jobs_analysis
   PRIVATE sievebench_version sievebench_warnings)
-sievebench_precompile(sievebench_jobs_execution <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
+sievebench_build_speed(sievebench_jobs_execution <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
 
 add_library(sievebench_jobs INTERFACE)
 add_library(sievebench::jobs ALIAS sievebench_jobs)

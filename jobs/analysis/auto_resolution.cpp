@@ -118,12 +118,6 @@ void fill_from(ResolutionChoice& ch, const Study& st, const std::vector<AxisValu
   }
 }
 
-std::string setting_text(const std::vector<AxisValue>& s) {
-  std::string out;
-  for (const AxisValue& a : s) out += (out.empty() ? "" : ", ") + a.first + " = " + a.second;
-  return out.empty() ? "(as given)" : out;
-}
-
 // The values of `setting` that differ from the reference.
 std::vector<AxisValue> changed(const std::vector<AxisValue>& setting, const std::vector<AxisValue>& reference) {
   std::vector<AxisValue> out;
@@ -275,7 +269,7 @@ ResolutionChoice choose_by_pilot(const solver::Scene& scene, const RunFunction& 
     why << "kept the scene as given: no cheaper setting stayed within max |dR| <= " << req.tolerance_max_abs_delta_r
         << " over " << req.pilot_seeds << " pilot seed(s)";
   } else {
-    why << "chose " << setting_text(ch.setting) << ": the cheapest pilot setting with max |dR| = "
+    why << "chose " << setting_text(ch.setting, "(as given)") << ": the cheapest pilot setting with max |dR| = "
         << ch.expected_max_abs_delta_r << " <= " << req.tolerance_max_abs_delta_r << " against the scene as given ("
         << req.pilot_seeds << " seed(s), first " << pilot_base.run.simulated_time_s << " s)";
   }
@@ -304,10 +298,10 @@ ResolutionChoice choose_from_study(const solver::Scene& scene, const Study& stud
   ch.scene = apply_setting(base, ch.setting);
   std::ostringstream why;
   if (best->verdict == Verdict::reference) {
-    why << "used the reference of study '" << study.sweep_name << "' (" << setting_text(best->setting)
+    why << "used the reference of study '" << study.sweep_name << "' (" << setting_text(best->setting, "(as given)")
         << "): no other setting stayed within max |dR| <= " << ch.tolerance_max_abs_delta_r;
   } else {
-    why << "chose " << setting_text(best->setting) << " from study '" << study.sweep_name
+    why << "chose " << setting_text(best->setting, "(as given)") << " from study '" << study.sweep_name
         << "': the cheapest setting (median " << best->median_cpu_s << " CPU s) with max |dR| = "
         << best->max_abs_delta_r << " <= " << ch.tolerance_max_abs_delta_r;
   }
@@ -371,7 +365,7 @@ std::string ResolutionChoice::text() const {
   o << "  " << reason << "\n";
   for (size_t i = 0; i < tried.size(); ++i) {
     const SettingSummary& s = tried[i];
-    o << "  tried " << (i == 0 ? setting_text(s.setting) : setting_text(changed(s.setting, tried[0].setting)))
+    o << "  tried " << (i == 0 ? setting_text(s.setting, "(as given)") : setting_text(changed(s.setting, tried[0].setting), "(as given)"))
       << ": " << to_string(s.verdict);
     if (std::isfinite(s.max_abs_delta_r)) o << ", max |dR| " << s.max_abs_delta_r;
     if (std::isfinite(s.median_cpu_s)) o << ", median " << s.median_cpu_s << " CPU s";

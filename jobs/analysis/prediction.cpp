@@ -20,6 +20,7 @@
 #include "db/sqlite.h"
 #include "db/study_queries.h"
 #include "db/sweep_store.h"
+#include "fitting/benchmark_stats.h"
 #include "fitting/fit_status.h"
 #include "fitting/model_registry.h"
 #include "fitting/surrogate/gaussian_process.h"
@@ -38,14 +39,6 @@ using Surrogate = std::variant<fitting::GaussianProcess, fitting::QuadraticSurfa
 constexpr SurrogateKind kKinds[] = {SurrogateKind::gp_matern52, SurrogateKind::gp_squared_exponential,
                                     SurrogateKind::quadratic};
 constexpr double kBandLow = 0.025, kBandHigh = 0.975;  // 95 % two-sided band
-
-double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return fitting::kNaN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // Sample quantile by linear interpolation between order statistics (type 7); `v` sorted.
 double quantile(const std::vector<double>& v, double p) {
@@ -624,11 +617,11 @@ Validation validate(const PredictionData& data, const PredictOptions& options) {
   for (const ValidationPoint& p : v.points) {
     maxes.push_back(p.max_abs_delta_r), rmses.push_back(p.rms_delta_r), floors.push_back(p.noise_floor);
   }
-  v.median_max_abs_delta_r = median(maxes);
+  v.median_max_abs_delta_r = fitting::stats::median(maxes);
   v.max_max_abs_delta_r = maxes.empty() ? fitting::kNaN : *std::max_element(maxes.begin(), maxes.end());
-  v.median_rms_delta_r = median(rmses);
-  v.median_noise_floor = median(floors);
-  v.median_ratio_to_noise_floor = median(ratios);
+  v.median_rms_delta_r = fitting::stats::median(rmses);
+  v.median_noise_floor = fitting::stats::median(floors);
+  v.median_ratio_to_noise_floor = fitting::stats::median(ratios);
   v.inside_band_fraction = samples_total ? static_cast<double>(inside_total) / static_cast<double>(samples_total) : fitting::kNaN;
   return v;
 }

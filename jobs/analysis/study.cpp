@@ -15,6 +15,7 @@
 #include "db/sqlite.h"
 #include "db/study_queries.h"
 #include "db/sweep_store.h"
+#include "fitting/benchmark_stats.h"
 #include "fitting/curve.h"
 #include "jobs/io/json_reader.h"
 #include "solver/integrate/integrator.h"
@@ -39,14 +40,6 @@ bool covers(const std::vector<double>& t, double x) {
   if (t.empty()) return false;
   const double eps = time_slack(t);
   return x >= t.front() - eps && x <= t.back() + eps;
-}
-
-double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return kStudyNaN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 std::optional<double> as_number(const std::string& text) {
@@ -156,13 +149,13 @@ bool matches(const std::vector<AxisValue>& setting, const std::vector<AxisValue>
   return true;
 }
 
-std::string setting_text(const std::vector<AxisValue>& s) {
-  std::string out;
-  for (const auto& [p, v] : s) out += (out.empty() ? "" : " ") + p + "=" + v;
-  return out.empty() ? std::string("(base scene)") : out;
-}
-
 }  // namespace
+
+std::string setting_text(const std::vector<AxisValue>& setting, const std::string& empty_text) {
+  std::string out;
+  for (const auto& [pointer, value] : setting) out += (out.empty() ? "" : ", ") + pointer + " = " + value;
+  return out.empty() ? empty_text : out;
+}
 
 bool is_numerical_setting(const std::string& a) {
   const auto starts = [&](std::string_view p) { return a.compare(0, p.size(), p) == 0; };
@@ -248,12 +241,12 @@ Study analyse_study(std::string sweep_name, std::int64_t sweep_id, std::vector<s
         if (s.failure_message.empty()) s.failure_message = r->failure_message;
       }
     }
-    s.median_cpu_s = median(cpu);
-    s.median_wall_s = median(wall);
-    s.median_particle_steps = median(steps);
-    s.median_particle_steps_per_s = median(rate);
-    s.dt_s = median(dt);
-    s.median_sphere_steps = median(spheres);
+    s.median_cpu_s = fitting::stats::median(cpu);
+    s.median_wall_s = fitting::stats::median(wall);
+    s.median_particle_steps = fitting::stats::median(steps);
+    s.median_particle_steps_per_s = fitting::stats::median(rate);
+    s.dt_s = fitting::stats::median(dt);
+    s.median_sphere_steps = fitting::stats::median(spheres);
   }
 
   // Operating points: equal values of the physical axes.
@@ -307,7 +300,7 @@ Study analyse_study(std::string sweep_name, std::int64_t sweep_id, std::vector<s
     return std::nullopt;
   };
   const auto point_text = [](const std::vector<AxisValue>& p) {
-    return p.empty() ? std::string() : " at " + setting_text(p);
+    return p.empty() ? std::string() : " at " + setting_text(p, "(base scene)");
   };
   for (const std::vector<std::size_t>& group : points) {
     int ref = -1;
@@ -316,14 +309,14 @@ Study analyse_study(std::string sweep_name, std::int64_t sweep_id, std::vector<s
       for (std::size_t i : group) {
         if (!matches(study.settings[i].setting, wanted)) continue;
         if (ref >= 0) {
-          throw std::invalid_argument("reference " + setting_text(wanted) + " matches several settings" + at +
+          throw std::invalid_argument("reference " + setting_text(wanted, "(base scene)") + " matches several settings" + at +
                                       "; give a value for every numerical-setting axis");
         }
         ref = static_cast<int>(i);
       }
-      if (ref < 0) throw std::invalid_argument("reference " + setting_text(wanted) + " matches no setting of the sweep" + at);
+      if (ref < 0) throw std::invalid_argument("reference " + setting_text(wanted, "(base scene)") + " matches no setting of the sweep" + at);
       if (study.settings[static_cast<std::size_t>(ref)].n_done == 0) {
-        throw std::invalid_argument("reference " + setting_text(wanted) + " has no done run" + at);
+        throw std::invalid_argument("reference " + setting_text(wanted, "(base scene)") + " has no done run" + at);
       }
     } else {
       // 1. The most accurate scheme among the eligible settings (highest orders; a tie of two

@@ -75,6 +75,10 @@ namespace sievebench::jobs {
 // Axis JSON Pointer, value as JSON text ("0.05", "\"gear5\""); numbers as jobs::number_text prints them.
 using AxisValue = std::pair<std::string, std::string>;
 
+// A setting for messages and tables: "pointer = value, pointer = value" in the given order;
+// `empty_text` when the setting has no axis (e.g. "(base scene)").
+std::string setting_text(const std::vector<AxisValue>& setting, const std::string& empty_text);
+
 inline constexpr double kStudyNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct StudyCurve {

@@ -53,8 +53,6 @@ std::string filter_safe(std::string text) {
   return text;
 }
 
-std::string data_file(const Chart& c) { return gnuplot_string(c.stem + ".csv"); }
-
 // y value of column `col` where `condition` holds, NaN elsewhere (one series out of the long table).
 std::string filtered(const std::string& condition, const std::string& col) {
   return "(" + condition + " ? column(" + gnuplot_string(col) + ") : NaN)";
@@ -80,6 +78,8 @@ std::string comment_text(std::string text) {
 }
 
 }  // namespace
+
+std::string data_file(const Chart& c) { return gnuplot_string(c.stem + ".csv"); }
 
 std::string gnuplot_string(std::string_view text) {
   // gnuplot performs backquote (`cmd`) substitution inside double-quoted strings, but none of its
@@ -141,7 +141,7 @@ std::string display_value(std::string_view value_json) {
   return std::string(value_json);
 }
 
-std::string setting_text(const std::vector<AxisValue>& setting) {
+std::string setting_caption(const std::vector<AxisValue>& setting) {
   std::string out;
   for (const auto& [pointer, value] : setting) {
     if (!out.empty()) out += ", ";
@@ -286,7 +286,7 @@ Chart residual_chart(const ResidualChartInput& in) {
   if (!in.title.empty()) {
     c.title = in.title;
   } else {
-    const std::string setting = in.setting.empty() ? "no swept parameter" : setting_text(in.setting);
+    const std::string setting = in.setting.empty() ? "no swept parameter" : setting_caption(in.setting);
     c.title = "residual curves: sweep " + in.sweep_name + ", job " + std::to_string(in.job_id) + " (run " +
               std::to_string(in.run_id) + ", seed " + std::to_string(in.seed) + ")\n" + setting;
   }

@@ -56,6 +56,9 @@ std::string gnuplot_script(const Chart& chart, PngTerminal png = PngTerminal::pn
 // into a script between double quotes.
 std::string gnuplot_string(std::string_view text);
 
+// The chart's data file, `<stem>.csv` beside its script, as a gnuplot string (gnuplot_string).
+std::string data_file(const Chart& c);
+
 // File-name-safe token: ASCII letters, digits, '.', '-', '_' kept, everything else '_'; at most
 // kMaxStemTokenChars characters (file names stay far below NAME_MAX = 255 bytes).
 inline constexpr std::size_t kMaxStemTokenChars = 96;

@@ -20,8 +20,6 @@ std::string where_scope(const std::string& scope, const std::string& series, con
          gnuplot_string("series") + ") eq " + gnuplot_string(series) + " ? column(" + gnuplot_string(col) + ") : NaN)";
 }
 
-std::string data_file(const Chart& c) { return gnuplot_string(c.stem + ".csv"); }
-
 std::vector<double> centre_point(const std::vector<PredictionAxis>& axes) {
   std::vector<double> x;
   for (const PredictionAxis& a : axes) x.push_back(design_value({a.range.min, a.range.max, a.range.log, false}, 0.5));

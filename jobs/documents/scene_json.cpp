@@ -5,6 +5,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -32,7 +33,6 @@ namespace {
 using nlohmann::json;
 namespace sv = solver;
 
-constexpr double kPi = 3.141592653589793;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Mass fractions must sum to one within this absolute tolerance (round-off of hand-written decimals
 // such as 0.2 + 0.3 + 0.5 is ~1e-16; anything larger is a real inconsistency).
@@ -54,14 +54,14 @@ struct Overloaded : F... {
 template <class... F>
 Overloaded(F...) -> Overloaded<F...>;
 
-double deg_to_rad(double deg) { return deg * (kPi / 180.0); }
+double deg_to_rad(double deg) { return deg * (std::numbers::pi / 180.0); }
 
 // Inverse of deg_to_rad that reads back exactly: among the doubles within 8 ulps of r * 180 / pi
 // that deg_to_rad maps back to r, the one with the shortest decimal text (so 30 deg is written as 30,
 // not 29.999999999999996). parse(dump(s)) == s for every angle that came from a parse.
 double rad_to_deg(double rad) {
   if (rad == 0.0) return 0.0;  // also for -0.0, which the ulp walk below would step over +0
-  const double guess = rad * (180.0 / kPi);
+  const double guess = rad * (180.0 / std::numbers::pi);
   double best = guess;
   std::size_t best_length = deg_to_rad(guess) == rad ? number_text(guess).size()
                                                      : std::numeric_limits<std::size_t>::max();
@@ -569,7 +569,7 @@ sv::SizeClass parse_class(Obj& o, Ctx& c) {
 
 // Particles of one sphere of diameter d: m = rho pi d^3 / 6.
 double sphere_mass_kg(double density_kg_m3, double diameter_m) {
-  return density_kg_m3 * kPi * diameter_m * diameter_m * diameter_m / 6.0;
+  return density_kg_m3 * std::numbers::pi * diameter_m * diameter_m * diameter_m / 6.0;
 }
 
 sv::Particles parse_particles(Obj& o, Ctx& c) {

@@ -11,9 +11,6 @@ namespace {
 
 using nlohmann::json;
 
-// Largest magnitude below which every integer is exactly representable as a double.
-constexpr double kMaxExactInteger = 9007199254740992.0;  // 2^53
-
 json normalised(const json& value) {
   switch (value.type()) {
     case json::value_t::object: {

@@ -14,6 +14,10 @@
 
 namespace sievebench::jobs {
 
+// 2^53: every integer of at most this magnitude is exactly representable as a double (IEEE 754
+// binary64, 53-bit significand); JSON numbers up to it may be read and written as integers.
+inline constexpr double kMaxExactInteger = 9007199254740992.0;
+
 // Compact JSON text: object keys sorted bytewise, no whitespace, strings as UTF-8 (invalid UTF-8
 // throws), numbers printed so that they read back to the same double. Numbers are normalised by value:
 // -0 becomes 0, and a float with an integral value of magnitude <= 2^53 is written as an integer, so

@@ -1,8 +1,15 @@
 #include "jobs/io/csv.h"
 
+#include <charconv>
 #include <iterator>
 
 namespace sievebench::jobs {
+
+std::string round_trip_text(double v) {
+  char buffer[64];  // the longest shortest form of a double is 24 characters
+  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
+  return std::string(buffer, r.ptr);
+}
 
 std::string csv_field(std::string_view text) {
   if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);

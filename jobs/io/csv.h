@@ -23,6 +23,10 @@
 
 namespace sievebench::jobs {
 
+// A double as a field: the shortest decimal text that reads back to the same bits (std::to_chars,
+// e.g. 0.025, 1e-07, 2500); "nan", "inf", "-inf" as std::to_chars spells them.
+std::string round_trip_text(double v);
+
 // One field, quoted when needed (see above).
 std::string csv_field(std::string_view text);
 

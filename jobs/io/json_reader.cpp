@@ -2,13 +2,14 @@
 
 #include <cmath>
 
+#include "jobs/io/canonical.h"
+
 namespace sievebench::jobs {
 namespace {
 
 using nlohmann::json;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kMaxExactInteger = 9007199254740992.0;  // 2^53
 
 std::string join_keys(const std::set<std::string>& keys) {
   std::string out;

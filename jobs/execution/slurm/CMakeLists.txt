@@ -24,4 +24,4 @@ target_include_directories(sievebench_slurm PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sievebench_slurm
   PUBLIC sievebench_jobs_execution sievebench::solver nlohmann_json::nlohmann_json
   PRIVATE sievebench_version sievebench_warnings)
-sievebench_precompile(sievebench_slurm <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
+sievebench_build_speed(sievebench_slurm <nlohmann/json.hpp> <Eigen/Dense> <filesystem>)
