@@ -40,10 +40,11 @@ if(SIEVEBENCH_SANITIZE)
 endif()
 
 # sievebench_build_speed(TARGET HEADER...): how a library or the binary is compiled by the set-up
-# (bootstrap.sh turns both options on; a plain configure keeps one translation unit per source, which
-# rebuilds least after an edit and catches a source that lacks an include).
+# (bootstrap.sh turns SIEVEBENCH_UNITY on; a plain configure keeps one translation unit per source,
+# which rebuilds least after an edit and catches a source that lacks an include).
 # - SIEVEBENCH_PCH: HEADER... (third-party) and a few standard headers precompiled for the target. Only
-#   headers that no source of the target configures by macros beforehand (none of ours does).
+#   headers that no source of the target configures by macros beforehand (none of ours does). On top
+#   of unity translation units they cost more than they save.
 # - SIEVEBENCH_UNITY: up to 8 sources of the target compiled as one translation unit. Every source of
 #   the binary generates the same inline code of CLI11 and nlohmann/json (a 40-line command took 9 s
 #   at -O3, 7 s even at -O0); a batch generates it once, which halves the full build (BENCHMARKS.md,

@@ -31,13 +31,15 @@ install_packages() {
   fi
 }
 
-# build [TARGET]: configure and build TARGET or everything, with precompiled third-party headers.
+# build [TARGET]: configure and build TARGET or everything, the libraries and the binary as unity
+# translation units (CMakeLists.txt, sievebench_build_speed; precompiled headers cost more than they
+# save on top of them: BENCHMARKS.md, "Fresh machine").
 # The binary alone (main) is a Release build: the same -O3 code as RelWithDebInfo without debug
 # information, in about half the compile time; everything (test, build) is RelWithDebInfo with tests.
 build() {
   local tests=ON type=RelWithDebInfo
   [ -z "${1:-}" ] || { tests=OFF; type=Release; }
-  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=$type -DSIEVEBENCH_BUILD_TESTS=$tests -DSIEVEBENCH_PCH=ON >/dev/null
+  cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=$type -DSIEVEBENCH_BUILD_TESTS=$tests -DSIEVEBENCH_UNITY=ON >/dev/null
   cmake --build "$BUILD_DIR" -j "$JOBS" ${1:+--target "$1"}
 }
 
