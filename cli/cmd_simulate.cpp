@@ -50,7 +50,7 @@ Action setup_simulate(CLI::App& app) {
       ->default_str("vtp");
   app.add_flag("--quiet", o->quiet, "no progress line");
   app.add_option("--save-state", o->save_state,
-                 "write the bed (every particle's state, format sievebench-state 1) to FILE when settling ends");
+                 "write the bed (every particle's state, format sievebench-state 2) to FILE when settling ends");
   app.add_option("--save-state-at-s", o->save_state_at_s,
                  "with --save-state: save after the vibrated step nearest T seconds instead (0 = when settling ends)")
       ->check(CLI::NonNegativeNumber);

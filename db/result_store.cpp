@@ -116,23 +116,25 @@ const BatchInsert& passage_insert() {
 // <= 10^6 particles) exceeds. Counts add up exactly.
 constexpr double kIntervalMassRelTol = 1e-9;
 
-void check_interval_sums(const RunRecord& run, std::size_t i) {
-  const SampleRecord& s = run.samples[i];
-  std::vector<double> mass(s.mass_kg.size(), 0.0);
-  std::vector<std::int64_t> count(s.mass_kg.size(), 0);
+// The sieve intervals of each class add up to the class (counts exactly, masses to
+// kIntervalMassRelTol) at `where` (a sample, or the load at t = 0).
+void check_interval_sums(const RunRecord& run, const std::string& where, const std::vector<double>& class_mass,
+                         const std::vector<int>& class_count, const std::vector<double>& interval_mass,
+                         const std::vector<int>& interval_count) {
+  std::vector<double> mass(class_mass.size(), 0.0);
+  std::vector<std::int64_t> count(class_mass.size(), 0);
   for (std::size_t j = 0; j < run.intervals.size(); ++j) {
     const auto k = static_cast<std::size_t>(run.intervals[j].size_class);
-    mass[k] += s.interval_mass_kg[j];
-    count[k] += s.interval_count[j];
+    mass[k] += interval_mass[j];
+    count[k] += interval_count[j];
   }
   for (std::size_t k = 0; k < mass.size(); ++k) {
-    const bool mass_ok = std::abs(mass[k] - s.mass_kg[k]) <= kIntervalMassRelTol * std::abs(s.mass_kg[k]);
-    if (count[k] != s.count[k] || !mass_ok) {
-      throw std::invalid_argument("run record: sample " + std::to_string(i) + " (t_s=" + std::to_string(s.t_s) +
-                                  "): the sieve intervals of class " + std::to_string(k) + " hold " +
-                                  std::to_string(count[k]) + " particles of " + std::to_string(mass[k]) +
-                                  " kg, the class " + std::to_string(s.count[k]) + " of " +
-                                  std::to_string(s.mass_kg[k]) + " kg");
+    const bool mass_ok = std::abs(mass[k] - class_mass[k]) <= kIntervalMassRelTol * std::abs(class_mass[k]);
+    if (count[k] != class_count[k] || !mass_ok) {
+      throw std::invalid_argument("run record: " + where + ": the sieve intervals of class " + std::to_string(k) +
+                                  " hold " + std::to_string(count[k]) + " particles of " + std::to_string(mass[k]) +
+                                  " kg, the class " + std::to_string(class_count[k]) + " of " +
+                                  std::to_string(class_mass[k]) + " kg");
     }
   }
 }
@@ -163,8 +165,12 @@ void validate_intervals(const RunRecord& run) {
   for (std::size_t k = 0; k < n; ++k) {
     if (!covered[k]) throw std::invalid_argument("run record: class " + std::to_string(k) + " has no sieve interval");
   }
-  // Only the samples are checked, not the initial inventories: a run resumed from a vibrated-phase
-  // saved state restores its classes' initial inventory but not its intervals' (left at 0).
+  std::vector<double> class_mass, interval_mass;
+  std::vector<int> class_count, interval_count;
+  for (const ClassRecord& k : run.classes) class_mass.push_back(k.initial_mass_kg), class_count.push_back(k.initial_count);
+  for (const IntervalRecord& iv : run.intervals)
+    interval_mass.push_back(iv.initial_mass_kg), interval_count.push_back(iv.initial_count);
+  check_interval_sums(run, "the load at t = 0", class_mass, class_count, interval_mass, interval_count);
   for (std::size_t i = 0; i < run.samples.size(); ++i) {
     const SampleRecord& s = run.samples[i];
     if (s.interval_mass_kg.size() != m || s.interval_count.size() != m) {
@@ -173,7 +179,8 @@ void validate_intervals(const RunRecord& run) {
                                   std::to_string(s.interval_count.size()) + " interval counts for " +
                                   std::to_string(m) + " sieve intervals");
     }
-    check_interval_sums(run, i);
+    check_interval_sums(run, "sample " + std::to_string(i) + " (t_s=" + std::to_string(s.t_s) + ")", s.mass_kg, s.count,
+                        s.interval_mass_kg, s.interval_count);
   }
 }
 

@@ -29,6 +29,7 @@ struct IntervalSummary {
   double upper_m = 0.0;
   int initial_count = 0;          // on the screen at t = 0
   double initial_mass_kg = 0.0;
+  bool operator==(const IntervalSummary&) const = default;
 };
 
 // One output sample; t_s = 0 is the removal of the blanking plate (start of vibration).

@@ -155,6 +155,12 @@ void write_saved_state(const SavedState& s, std::ostream& out) {
     out << ' ' << encode_name(s.class_names[k]);
     w.end();
   }
+  w.begin("intervals"), w << static_cast<long long>(s.interval_loads.size()), w.end();
+  for (const IntervalSummary& iv : s.interval_loads) {
+    w.begin("interval");
+    w << iv.size_class << iv.lower_m << iv.upper_m << iv.initial_count << iv.initial_mass_kg;
+    w.end();
+  }
   w.begin("spheres"), w << static_cast<long long>(s.spheres.size()) << s.free_spheres, w.end();
   for (const SavedSphere& p : s.spheres) {
     w.begin("s");
@@ -186,9 +192,9 @@ SavedState read_saved_state(std::istream& in, const std::string& source_name) {
   SavedState s;
   l.next(kMagic);
   const long long version = l.integer("version", 0, std::numeric_limits<int>::max());
-  if (version != kSavedStateVersion)
+  if (version < kOldestSavedStateVersion || version > kSavedStateVersion)
     l.fail("state format version " + std::to_string(version) + " is not supported (this build reads " +
-           std::to_string(kSavedStateVersion) + ")");
+           std::to_string(kOldestSavedStateVersion) + " to " + std::to_string(kSavedStateVersion) + ")");
   l.done();
   l.next("phase");
   const std::string_view phase = l.token("phase");
@@ -221,6 +227,24 @@ SavedState read_saved_state(std::istream& in, const std::string& source_name) {
     s.initial_mass_kg.push_back(l.number("initial_mass_kg"));
     s.class_names.push_back(l.name("name"));
     l.done();
+  }
+  if (version >= 2) {
+    l.next("intervals");
+    const long long n_intervals = l.integer("intervals", 0, kMaxRecords);
+    l.done();
+    for (long long j = 0; j < n_intervals; ++j) {
+      l.next("interval");
+      IntervalSummary iv;
+      iv.size_class = static_cast<int>(l.integer("class", 0, n_classes - 1));
+      iv.lower_m = l.number("lower_m");
+      iv.upper_m = l.number("upper_m");
+      if (!(iv.lower_m >= 0.0 && iv.upper_m > iv.lower_m)) l.fail("fields lower_m, upper_m: need 0 <= lower_m < upper_m");
+      iv.initial_count = static_cast<int>(l.integer("initial_count", 0, kMaxRecords));
+      iv.initial_mass_kg = l.number("initial_mass_kg");
+      if (!(iv.initial_mass_kg >= 0.0)) l.fail("field initial_mass_kg: must be >= 0");
+      s.interval_loads.push_back(iv);
+      l.done();
+    }
   }
   l.next("spheres");
   const long long n = l.integer("spheres", 0, kMaxRecords);

@@ -17,6 +17,8 @@
 #include <variant>
 #include <vector>
 
+#include "solver/result.h"
+
 namespace sievebench::solver {
 
 // Every struct here compares with a defaulted operator== (member by member, doubles exactly), so a
@@ -264,6 +266,9 @@ struct SavedState {
   std::vector<std::string> class_names;
   std::vector<int> initial_count;          // vibrate phase only
   std::vector<double> initial_mass_kg;     // vibrate phase only
+  // The load at t = 0 of each sieve interval of the run that saved the state (RunResult::intervals,
+  // class-major); vibrate phase with sieve intervals only.
+  std::vector<IntervalSummary> interval_loads;
   int free_spheres = 0;
   std::vector<SavedSphere> spheres;
   std::vector<SavedBody> bodies;

@@ -551,6 +551,20 @@ void check_output(Checker& c, const Scene& s, bool classes_ok) {
     }
   }
   if (!classes_ok) return;
+  // A run resumed in its vibrated phase takes each interval's load at t = 0 from the state, which
+  // holds it only for the intervals of the run that saved it.
+  if (const auto* sp = std::get_if<StatePacking>(&s.particles.packing); sp && sp->state.phase == SavedPhase::vibrate) {
+    const std::vector<IntervalSummary>& saved = sp->state.interval_loads;
+    bool same = saved.size() == s.particles.classes.size() * (e.size() - 1);
+    for (size_t i = 0; same && i < saved.size(); ++i) {
+      const size_t j = i % (e.size() - 1);
+      same = saved[i].size_class == static_cast<int>(i / (e.size() - 1)) && saved[i].lower_m == e[j] && saved[i].upper_m == e[j + 1];
+    }
+    if (!same)
+      c.add(p, "the saved state (vibrated phase) holds the t = 0 load of " +
+                   (saved.empty() ? std::string("no sieve intervals") : "other sieve intervals") +
+                   ": a resumed run can only report the intervals of the run that saved it");
+  }
   for (size_t k = 0; k < s.particles.classes.size(); ++k) {
     const SizeClass& sc = s.particles.classes[k];
     if (min_diameter(sc) < e.front() || !(max_diameter(sc) < e.back()))

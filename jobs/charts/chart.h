@@ -73,7 +73,7 @@ std::string display_value(std::string_view value_json);
 
 // "frequency = 25 Hz, amplitude = 0.002 m" of a setting: axis words and units as axis_label, values
 // by display_value (titles; setting_label stays the compact key=value form for point labels).
-std::string setting_text(const std::vector<AxisValue>& setting);
+std::string setting_caption(const std::vector<AxisValue>& setting);
 
 // `text` with each line broken at spaces so that no line exceeds max_chars code points (longer words
 // stay whole); existing line breaks kept.

@@ -391,6 +391,8 @@ TEST_F(DbResultStore, IntervalsThatDoNotAddUpAreRejected) {
       {"count", [](RunRecord& r) { r.samples[5].interval_count[1] += 1; }},
       {"mass", [](RunRecord& r) { r.samples[5].interval_mass_kg[4] += 1e-6 * r.samples[5].mass_kg[1]; }},
       {"missing values", [](RunRecord& r) { r.samples[3].interval_mass_kg.pop_back(); }},
+      {"load count", [](RunRecord& r) { r.intervals[2].initial_count += 1; }},
+      {"load mass", [](RunRecord& r) { r.intervals[4].initial_mass_kg += 1e-6 * r.classes[1].initial_mass_kg; }},
       {"class out of range", [](RunRecord& r) { r.intervals[5].size_class = 2; }},
       {"bounds", [](RunRecord& r) { r.intervals[1].upper_m = r.intervals[1].lower_m; }},
       {"class without interval",

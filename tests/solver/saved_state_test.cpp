@@ -148,8 +148,8 @@ TEST(SolverSavedState, BrokenFilesNameFileAndLineWithoutQuotingThem) {
   EXPECT_EQ(error_of("sievebench-state 7\n").rfind("bed.state:1: state format version 7", 0), 0u);
   // A number replaced by text in the first sphere record (line 8 + classes + 1).
   // Lines 1-8: magic, phase, step, t_s, dt_s, speed_limit_m_s, max_overlap_ratio, classes; 9-10 the
-  // two classes; 11 "spheres"; the first sphere record is line 12.
-  const int sphere_line = 12;
+  // two classes; 11 "intervals 0"; 12 "spheres"; the first sphere record is line 13.
+  const int sphere_line = 13;
   std::string bad = text;
   const size_t at = line_start(sphere_line);
   ASSERT_EQ(bad.compare(at, 2, "s "), 0) << "layout of the header changed";
@@ -168,6 +168,71 @@ TEST(SolverSavedState, BrokenFilesNameFileAndLineWithoutQuotingThem) {
   pairs.replace(c + 3, pairs.find(' ', c + 3) - (c + 3), "999999");
   EXPECT_NE(error_of(pairs).find("field i: 999999 outside"), std::string::npos) << error_of(pairs);
   EXPECT_EQ(error_of(text), "");
+}
+
+// Sieve intervals across a save in mid-vibration: the state carries each interval's load at t = 0,
+// so the resumed run reports the same interval loads and curves as the uninterrupted one (bitwise).
+TEST(SolverSavedState, RestoredInMidVibrationKeepsTheIntervalLoads) {
+  Scene s = bed_scene();
+  s.output.sieve_intervals_m = {2.0e-3, 2.9e-3, 3.1e-3, 4.0e-3};  // the 3 mm classes fall in the middle one
+  RunResult full;
+  const SavedState st = capture(s, 0.05, &full);
+  ASSERT_EQ(st.phase, SavedPhase::vibrate);
+  ASSERT_EQ(st.interval_loads.size(), 6u);  // 2 classes x 3 intervals, class-major
+  EXPECT_EQ(st.interval_loads[1].initial_count, full.classes[0].initial_count);
+  EXPECT_EQ(st.interval_loads[4].initial_mass_kg, full.classes[1].initial_mass_kg);
+  EXPECT_EQ(st.interval_loads[0].initial_count, 0);
+  std::ostringstream text;
+  write_saved_state(st, text);
+  std::istringstream in(text.str());
+  EXPECT_EQ(read_saved_state(in, "x"), st);  // the loads round-trip exactly
+
+  const Scene resumed_scene = from_state(s, st);
+  EXPECT_TRUE(validate(resumed_scene).empty());
+  const RunResult resumed = run(resumed_scene);
+  ASSERT_EQ(resumed.stop_reason, StopReason::completed);
+  ASSERT_EQ(resumed.intervals.size(), full.intervals.size());
+  for (size_t j = 0; j < full.intervals.size(); ++j) {
+    EXPECT_EQ(resumed.intervals[j].initial_count, full.intervals[j].initial_count) << "interval " << j;
+    EXPECT_EQ(resumed.intervals[j].initial_mass_kg, full.intervals[j].initial_mass_kg) << "interval " << j;
+  }
+  size_t k = 0;
+  while (k < full.samples.size() && full.samples[k].t_s < st.t_s - 1e-12) ++k;
+  ASSERT_EQ(full.samples.size() - k, resumed.samples.size());
+  for (size_t i = 0; i < resumed.samples.size(); ++i, ++k)
+    EXPECT_EQ(resumed.samples[i].interval_mass_kg, full.samples[k].interval_mass_kg) << "t = " << resumed.samples[i].t_s;
+
+  // Other intervals, or none saved: the loads are unknown, which is a problem at the intervals.
+  Scene other = resumed_scene;
+  other.output.sieve_intervals_m = {2.0e-3, 3.5e-3, 4.0e-3};
+  auto problems = validate(other);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].pointer, "/output/sieve_intervals_m");
+  EXPECT_NE(problems[0].message.find("other sieve intervals"), std::string::npos) << problems[0].message;
+  Scene none = bed_scene();
+  const SavedState without = capture(none, 0.05);
+  none = from_state(none, without);
+  none.output.sieve_intervals_m = s.output.sieve_intervals_m;
+  problems = validate(none);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_EQ(problems[0].pointer, "/output/sieve_intervals_m");
+  EXPECT_NE(problems[0].message.find("no sieve intervals"), std::string::npos) << problems[0].message;
+}
+
+// Version 1 files (before the `intervals` record) still read, as the same state without loads.
+TEST(SolverSavedState, VersionOneFilesStillRead) {
+  const SavedState st = capture(bed_scene(), 0.05);
+  ASSERT_TRUE(st.interval_loads.empty());
+  std::ostringstream out;
+  write_saved_state(st, out);
+  std::string text = out.str();
+  ASSERT_EQ(text.rfind("sievebench-state 2\n", 0), 0u);
+  text.replace(0, 18, "sievebench-state 1");
+  const size_t at = text.find("\nintervals 0\n");
+  ASSERT_NE(at, std::string::npos);
+  text.erase(at + 1, 12);
+  std::istringstream in(text);
+  EXPECT_EQ(read_saved_state(in, "old.state"), st);
 }
 
 // A state whose classes are not the scene's is a scene problem at the packing path.

@@ -725,7 +725,7 @@ TEST(ChartDefects, AxisValuesInLabelsHaveAtMostFourSignificantDigits) {
   EXPECT_EQ(display_value("\"0.06250000000000011\""), "0.06250000000000011");  // strings as typed
   EXPECT_EQ(setting_label({{"/run/time_step/fraction_of_contact_time", "0.06250000000000011"}}),
             "fraction_of_contact_time=0.0625");
-  EXPECT_EQ(setting_text({{"/motion/frequency_hz", "25"}, {"/motion/amplitude_m", "0.0020000000000000005"}}),
+  EXPECT_EQ(setting_caption({{"/motion/frequency_hz", "25"}, {"/motion/amplitude_m", "0.0020000000000000005"}}),
             "frequency = 25 Hz, amplitude = 0.002 m");
 }
 
