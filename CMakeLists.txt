@@ -39,7 +39,7 @@ if(SIEVEBENCH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# sievebench_build_speed(TARGET HEADER...): how a library or the binary is compiled by the set-up
+# sievebench_build_speed(TARGET [NO_UNITY] HEADER...): how a library or the binary is compiled by the set-up
 # (bootstrap.sh turns SIEVEBENCH_UNITY on; a plain configure keeps one translation unit per source,
 # which rebuilds least after an edit and catches a source that lacks an include).
 # - SIEVEBENCH_PCH: HEADER... (third-party) and a few standard headers precompiled for the target. Only
@@ -50,12 +50,16 @@ endif()
 #   at -O3, 7 s even at -O0); a batch generates it once, which halves the full build (BENCHMARKS.md,
 #   "Fresh machine"). Names with internal linkage must therefore be unique within a target: a helper
 #   two sources need belongs in a header, not in two anonymous namespaces.
+# - NO_UNITY: the target keeps one translation unit per source even with SIEVEBENCH_UNITY. The solver
+#   and the fitting use it: their speed depends on GCC's per-unit inlining decisions, which were
+#   profiled per source (docs/threading.md), and G1's settle stage ran 9 % slower from a unity solver.
 function(sievebench_build_speed target)
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "NO_UNITY" "" "")
   if(SIEVEBENCH_PCH)
     target_precompile_headers(${target} PRIVATE <algorithm> <cmath> <map> <optional> <string> <variant>
-                              <vector> ${ARGN})
+                              <vector> ${ARG_UNPARSED_ARGUMENTS})
   endif()
-  if(SIEVEBENCH_UNITY)
+  if(SIEVEBENCH_UNITY AND NOT ARG_NO_UNITY)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
   endif()
 endfunction()

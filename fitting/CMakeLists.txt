@@ -15,4 +15,4 @@ add_library(sievebench_fitting STATIC
 add_library(sievebench::fitting ALIAS sievebench_fitting)
 target_include_directories(sievebench_fitting PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sievebench_fitting PUBLIC Ceres::ceres Eigen3::Eigen PRIVATE sievebench_warnings)
-sievebench_build_speed(sievebench_fitting <Eigen/Dense> <ceres/ceres.h>)
+sievebench_build_speed(sievebench_fitting NO_UNITY <Eigen/Dense> <ceres/ceres.h>)

@@ -24,4 +24,4 @@ target_include_directories(sievebench_solver PUBLIC ${PROJECT_SOURCE_DIR})
 # OpenMP (GCC's libgomp) for the threaded force evaluation (docs/threading.md).
 find_package(OpenMP REQUIRED)
 target_link_libraries(sievebench_solver PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX sievebench_warnings)
-sievebench_build_speed(sievebench_solver <Eigen/Dense>)
+sievebench_build_speed(sievebench_solver NO_UNITY <Eigen/Dense>)
