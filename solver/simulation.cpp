@@ -202,14 +202,10 @@ RunResult run(const Scene& scene, const RunHooks& hooks) {
       result.classes[k].initial_count = restored->state.initial_count[k];
       result.classes[k].initial_mass_kg = restored->state.initial_mass_kg[k];
     }
-    // And that of each sieve interval; solver::validate refuses a scene whose intervals are not the
-    // saved ones (the load of an interval cannot be recovered from the particles still on the screen).
-    for (IntervalSummary& iv : result.intervals)
-      for (const IntervalSummary& saved : restored->state.interval_loads)
-        if (saved.size_class == iv.size_class && saved.lower_m == iv.lower_m && saved.upper_m == iv.upper_m) {
-          iv.initial_count = saved.initial_count;
-          iv.initial_mass_kg = saved.initial_mass_kg;
-        }
+    // And that of each sieve interval: validate (above) has checked that the saved intervals are the
+    // scene's, class by class and edge by edge (the load of an interval cannot be recovered from the
+    // particles still on the screen).
+    if (!result.intervals.empty()) result.intervals = restored->state.interval_loads;
   } else {
     if (hooks.on_state && !(hooks.save_state_at_s > 0.0) && !stopped && !engine.instability())
       hooks.on_state(saved_state(SavedPhase::settle, 0));
