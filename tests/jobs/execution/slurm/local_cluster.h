@@ -1,11 +1,16 @@
 // Fixture of the tests that need a REAL Slurm: a single-node cluster on loopback started with
 // scripts/slurm-local-cluster.sh in a private temp directory (ports derived from the pid, so
 // parallel test processes get their own cluster), stopped in TearDown, which checks that exactly
-// the daemons this test started are gone and that no other slurmctld was touched. Skips when the
-// Slurm or munge binaries are not installed; needs root.
+// the daemons this test started are gone and that no other slurmctld was touched: a decoy process
+// named slurmctld (a copy of sleep) started before the cluster must survive its stop, and so must
+// every slurmctld that ran before SetUp, except those of sibling test clusters (their own test
+// stops them, possibly while this one runs). Skips when the Slurm or munge binaries are not
+// installed; needs root.
 #pragma once
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -34,6 +39,15 @@ inline bool installed(const std::string& name) {
 inline std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// The command line of process `pid`, arguments joined by spaces ("" when it is gone).
+inline std::string cmdline_of(int pid) {
+  std::string text = slurp(fs::path("/proc") / std::to_string(pid) / "cmdline");
+  for (char& c : text) {
+    if (c == '\0') c = ' ';
+  }
+  return text;
 }
 
 // pids of every process named `comm` on the machine.
@@ -68,7 +82,23 @@ class LocalClusterTest : public ::testing::Test {
                     {"SLURM_LOCAL_D_PORT", std::to_string(base + 1)},
                     {"SLURM_LOCAL_STOP_TIMEOUT_S", "10"}};
     options_.timeout_s = 60;
-    foreign_ctld_ = pids_named("slurmctld");
+    // Every slurmctld already running, except the clusters of sibling test processes (started
+    // by this script with -f <tmp>/sb_slurm_cluster_<their pid>/slurm.conf): those are stopped by
+    // their own test whenever it ends, which may be while this one runs. A slurmctld that is
+    // exiting has an empty command line (the kernel drops it with the address space; so does a
+    // zombie, and a process gone since the listing reads as empty too): a sibling's daemonising
+    // parent shows up so while that cluster starts, and ends on its own.
+    for (int pid : pids_named("slurmctld")) {
+      const std::string command = cmdline_of(pid);
+      if (command.empty() || command.find("sb_slurm_cluster_") != std::string::npos) continue;
+      foreign_ctld_.insert(pid);
+    }
+    // The decoy: a process named slurmctld that is not ours; stopping the cluster must leave it.
+    fs::create_directories(dir_ / "decoy");
+    fs::copy_file("/bin/sleep", dir_ / "decoy" / "slurmctld");
+    ChildOptions decoy_options;
+    decoy_options.output = ChildOptions::Output::inherited;
+    decoy_pid_ = spawn_child({(dir_ / "decoy" / "slurmctld").string(), "600"}, decoy_options);
     const ProcessResult r = run_process({"bash", script(), "start", dir_.string()}, options_);
     started_ = true;
     ASSERT_TRUE(r.ok()) << describe_failure({"slurm-local-cluster.sh start"}, r) << "\n" << r.stderr_text;
@@ -88,6 +118,15 @@ class LocalClusterTest : public ::testing::Test {
     const std::set<int> after = pids_named("slurmctld");
     for (int pid : foreign_ctld_) {
       EXPECT_TRUE(after.count(pid) == 1) << "a slurmctld this test did not start (pid " << pid << ") was stopped";
+    }
+    if (decoy_pid_ > 0) {
+      int status = 0;
+      const pid_t ended = ::waitpid(decoy_pid_, &status, WNOHANG);  // 0: still running
+      EXPECT_EQ(ended, 0) << "the decoy slurmctld (pid " << decoy_pid_ << ") was stopped with the cluster";
+      if (ended == 0) {
+        ::kill(decoy_pid_, SIGKILL);
+        ::waitpid(decoy_pid_, &status, 0);
+      }
     }
     if (HasFailure()) {
       std::cout << "[cluster] logs kept in " << dir_ << "\n";
@@ -109,6 +148,7 @@ class LocalClusterTest : public ::testing::Test {
   ProcessOptions options_;
   bool started_ = false;
   std::set<int> foreign_ctld_;
+  pid_t decoy_pid_ = -1;
 };
 
 }  // namespace sievebench::jobs::slurm::testing
