@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -137,6 +139,7 @@ DeckKinematics Engine::deck_state() const {
 }
 
 double Engine::kinetic_energy() const {
+  require_flushed("kinetic_energy");
   double ke = 0.0;
   for (int i = 0; i < n_free_; ++i)
     ke += 0.5 * state_.mass[i] * state_.v[i].squaredNorm() +
@@ -147,6 +150,7 @@ double Engine::kinetic_energy() const {
 }
 
 void Engine::inventory(std::vector<double>& mass_kg, std::vector<int>& count) const {
+  require_flushed("inventory");
   mass_kg.assign(static_cast<size_t>(n_classes_), 0.0);
   count.assign(static_cast<size_t>(n_classes_), 0);
   for (int i = 0; i < n_free_; ++i) {
@@ -174,6 +178,7 @@ void Engine::sync_members() {
 }
 
 void Engine::prepare() {
+  flush_removals();
   sync_members();
   double v_max = 0.0;
   for (int i = 0; i < n_free_; ++i) v_max = std::max(v_max, state_.v[i].norm());
@@ -191,6 +196,7 @@ Vec3 vec(const Triple& t) { return Vec3(t[0], t[1], t[2]); }
 }  // namespace
 
 SavedState Engine::save_state(SavedPhase phase, std::int64_t step) const {
+  require_flushed("save_state");
   SavedState s;
   s.phase = phase;
   s.step = step;
@@ -241,6 +247,7 @@ SavedState Engine::save_state(SavedPhase phase, std::int64_t step) const {
 }
 
 void Engine::restore_state(const SavedState& saved) {
+  flush_removals();
   const int n = state_.size(), nb = bodies_.size();
   if (static_cast<int>(saved.spheres.size()) != n || static_cast<int>(saved.bodies.size()) != nb ||
       saved.free_spheres != n_free_)
@@ -380,52 +387,116 @@ void Engine::sort_spheres() {
 }
 
 void Engine::rebuild() {
+  flush_removals();
   if (sort_every_ > 0 && n_free_ >= sort_min_ && neighbors_.builds() % sort_every_ == 0) sort_spheres();
   state_.x_build = state_.x;
   neighbors_.build(state_.x, state_.radius, state_.size_class, n_classes_, skin_,
-                   bodies_.size() > 0 ? &state_.body : nullptr);
+                   bodies_.size() > 0 ? &state_.body : nullptr, threads_);
   need_rebuild_ = false;
-  pairs_indexed_ = false;
+  chunks_indexed_ = false;
 }
 
-void Engine::remove_passed() {
-  const int n = state_.size(), nb = bodies_.size();
-  bool any = false;
-  for (int i = 0; i < n_free_ && !any; ++i) any = state_.x[i].z() < z_pass_;
-  for (int k = 0; k < nb && !any; ++k) any = bodies_.x[k].z() < z_pass_;
-  if (!any) return;
-  old_to_new_.assign(n, -1);
-  int kept = 0;
+// Removal of the particles below the pass plane z_pass_. Every passed particle is reported in the
+// step it passes (removed_, free spheres in their original order, then clumps). Under velocity
+// Verlet a passed free sphere is only buried at first: it stays in the arrays, parked at a point of
+// its own far above the deck (no contact with any sphere, wall or other buried sphere; docs/threading.md),
+// at rest, with zero inverse mass and inertia, so that the drift never moves it and its displacement
+// from x_build is zero. The arrays are compacted at the next neighbour build (or when a clump passes,
+// or an observer asks: flush_removals()). Until then no index moves, so the order of every live
+// sphere's force sum is that of the compacted arrays, and the results are bitwise those of removing
+// at once; a removal no longer costs a pass over every per-sphere array and the pair list (on a
+// large bed fines pass every few steps, and that pass grew with the bed).
+void Engine::remove_passed(double lowest_free_z) {
+  const int nb = bodies_.size();
+  bool free_passed = false, body_passed = false;
+  if (lowest_free_z < z_pass_)
+    for (int i = 0; i < n_free_ && !free_passed; ++i) free_passed = state_.x[i].z() < z_pass_;
+  for (int k = 0; k < nb && !body_passed; ++k) body_passed = bodies_.x[k].z() < z_pass_;
+  if (!free_passed && !body_passed) return;
   const size_t first_removed = removed_.size();
+  const bool bury = !body_passed && std::holds_alternative<VelocityVerlet>(integrator_);
+  if (!bury) mark_buried();
   for (int i = 0; i < n_free_; ++i) {
-    if (state_.x[i].z() < z_pass_) {
-      removed_.push_back({state_.id[i], state_.size_class[i], t_, state_.deck_onsets[i], state_.origin[i]});
+    if (!(state_.x[i].z() < z_pass_)) continue;  // buried spheres are far above: never again
+    removed_.push_back({state_.id[i], state_.size_class[i], t_, state_.deck_onsets[i], state_.origin[i]});
+    if (bury) {
+      const Vec3 park(0.0, 0.0, kBuriedZ + kBuriedSpacing * static_cast<double>(buried_.size()));
+      state_.x[i] = park;
+      state_.x_build[i] = park;
+      state_.v[i].setZero();
+      state_.omega[i].setZero();
+      state_.inv_mass[i] = 0.0;
+      state_.inv_inertia[i] = 0.0;
+      state_.walls[i].n = 0;
+      state_.on_deck[i] = 0;
+      buried_.push_back(i);
     } else {
-      old_to_new_[i] = kept++;
+      old_to_new_[i] = -1;
     }
   }
   // Reported in the original order of the spheres, whatever the spatial reordering did.
   std::sort(removed_.begin() + static_cast<std::ptrdiff_t>(first_removed), removed_.end(),
             [](const RemovedParticle& a, const RemovedParticle& b) { return a.origin < b.origin; });
-  const int free_kept = kept;
+  if (bury) return;
   if (nb > 0) {
     body_old_to_new_.assign(nb, -1);
     int kept_bodies = 0;
     for (int k = 0; k < nb; ++k) {
-      if (bodies_.x[k].z() < z_pass_) {
-        removed_.push_back({bodies_.id[k], bodies_.size_class[k], t_, bodies_.deck_onsets[k]});
-        continue;
-      }
-      body_old_to_new_[k] = kept_bodies++;
-      for (int m = 0, i = bodies_.first[k]; m < bodies_.members(k); ++m, ++i) old_to_new_[i] = kept++;
+      const bool passed = bodies_.x[k].z() < z_pass_;
+      if (passed) removed_.push_back({bodies_.id[k], bodies_.size_class[k], t_, bodies_.deck_onsets[k]});
+      else body_old_to_new_[k] = kept_bodies++;
+      for (int m = 0, i = bodies_.first[k]; m < bodies_.members(k); ++m, ++i) old_to_new_[i] = passed ? -1 : 0;
     }
   }
+  compact_marked();
+}
+
+void Engine::flush_removals() {
+  if (buried_.empty()) return;
+  mark_buried();
+  if (bodies_.size() > 0) {
+    body_old_to_new_.resize(static_cast<size_t>(bodies_.size()));
+    std::iota(body_old_to_new_.begin(), body_old_to_new_.end(), 0);
+  }
+  compact_marked();
+}
+
+// Starts a compaction map (compact_marked): every sphere kept (0) but the buried ones (-1).
+void Engine::mark_buried() {
+  old_to_new_.assign(static_cast<size_t>(state_.size()), 0);
+  for (const int d : buried_) old_to_new_[d] = -1;
+}
+
+void Engine::require_flushed(const char* what) const {
+  if (!buried_.empty())
+    throw std::logic_error(std::string("Engine::") + what +
+                           ": passed spheres are still buried in the arrays; call flush_removals() first");
+}
+
+// Compacts every sphere array, the pair list, the scheme's memory and (with clumps) the bodies:
+// old_to_new_ holds -1 for each sphere to drop and 0 for each kept (numbered here, in order);
+// with clumps body_old_to_new_ is the map of the bodies (-1: passed).
+void Engine::compact_marked() {
+  const int n = state_.size(), nb = bodies_.size();
+  int kept = 0;
+  for (int i = 0; i < n_free_; ++i)
+    if (old_to_new_[i] >= 0) old_to_new_[i] = kept++;
+  const int free_kept = kept;
+  for (int i = n_free_; i < n; ++i)
+    if (old_to_new_[i] >= 0) old_to_new_[i] = kept++;
   neighbors_.remove(old_to_new_);
-  pairs_indexed_ = false;
+  chunks_indexed_ = false;
   const Removal removal{old_to_new_, n_free_, nb > 0 ? &body_old_to_new_ : nullptr};
   std::visit([&](auto& integ) { scheme_compact(integ, removal); }, integrator_);
-  state_.compact(old_to_new_);
+  if (threads_ > 1) {
+    const ParticleState::Compaction plan = ParticleState::compaction(old_to_new_);
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
+    for (int a = 0; a < ParticleState::kArrays; ++a) state_.compact_array(a, plan);
+  } else {
+    state_.compact(old_to_new_);
+  }
   n_free_ = free_kept;
+  buried_.clear();
   if (nb > 0) {
     bodies_.compact(body_old_to_new_, n_free_);
     for (int k = 0; k < bodies_.size(); ++k)
@@ -441,13 +512,24 @@ void Engine::step() {
   // bad index are combined in chunk order: the serial values).
   const bool threaded_kicks = threads_ > 1 && std::holds_alternative<VelocityVerlet>(integrator_);
   double max_d2 = 0.0;
+  // Velocity Verlet reports the lowest free-sphere height with its drift (remove_passed then scans
+  // the positions only when something may have passed); other schemes leave it unknown.
+  double lowest_z = -std::numeric_limits<double>::infinity();
   if (threaded_kicks) {
     const int nt = threads_, nf = n_free_;
     kick_max_.assign(nt, 0.0);
+    kick_low_.assign(nt, 0.0);
 #pragma omp parallel for num_threads(nt) schedule(static, 1)
     for (int t = 0; t < nt; ++t)
-      kick_max_[t] = first_half_range(state_, chunk_begin(nf, nt, t), chunk_begin(nf, nt, t + 1), dt_);
-    for (const double d2 : kick_max_) max_d2 = d2 > max_d2 ? d2 : max_d2;
+      kick_max_[t] =
+          first_half_range<true>(state_, chunk_begin(nf, nt, t), chunk_begin(nf, nt, t + 1), dt_, &kick_low_[t]);
+    lowest_z = std::numeric_limits<double>::infinity();
+    for (int t = 0; t < nt; ++t) {
+      max_d2 = kick_max_[t] > max_d2 ? kick_max_[t] : max_d2;
+      lowest_z = kick_low_[t] < lowest_z ? kick_low_[t] : lowest_z;
+    }
+  } else if (std::holds_alternative<VelocityVerlet>(integrator_)) {
+    max_d2 = first_half_range<true>(state_, 0, n_free_, dt_, &lowest_z);
   } else {
     max_d2 = std::visit([&](auto& integ) { return sphere_first_half(integ, state_, n_free_, dt_); }, integrator_);
   }
@@ -455,20 +537,20 @@ void Engine::step() {
     max_d2 = std::max(max_d2, std::visit([&](auto& integ) { return body_first_half(integ, bodies_, state_, dt_); },
                                          integrator_));
   t_ += dt_;
-  remove_passed();
+  remove_passed(lowest_z);
   if (need_rebuild_ || max_d2 > 0.25 * skin_ * skin_) rebuild();
-  forces();
   const double limit2 = speed_limit_ * speed_limit_;
   int bad = -1;
   if (threaded_kicks) {
-    const int nt = threads_, nf = n_free_;
-    kick_bad_.assign(nt, -1);
-#pragma omp parallel for num_threads(nt) schedule(static, 1)
-    for (int t = 0; t < nt; ++t)
-      kick_bad_[t] = second_half_range(state_, chunk_begin(nf, nt, t), chunk_begin(nf, nt, t + 1), dt_, limit2);
+    // The second half-kick of each chunk's free spheres runs in the force region, right after the
+    // chunk's forces (compute_forces): one fork-join less per step, and the chunk is still in cache.
+    fused_kick_limit2_ = limit2;
+    forces();
+    fused_kick_limit2_ = -1.0;
     for (const int b : kick_bad_)
       if (bad < 0) bad = b;
   } else {
+    forces();
     bad = std::visit([&](auto& integ) { return sphere_second_half(integ, state_, n_free_, dt_, limit2); },
                      integrator_);
   }
@@ -504,39 +586,91 @@ void Engine::forces() {
       normal_laws_, tangential_laws_, rolling_laws_);
 }
 
-void Engine::set_threads(int n) { threads_ = std::max(1, n); }
-
-// Pair lists per sphere for the threaded gather: pairs (i, .) are the rows of the sorted pair list,
-// pairs (., j) are listed per j in pair-list order (a counting sort by j).
-void Engine::index_pairs() {
-  const auto& pairs = neighbors_.pairs();
-  const int n = state_.size(), np = static_cast<int>(pairs.size());
-  row_start_.assign(n + 1, 0);
-  col_start_.assign(n + 1, 0);
-  for (const PairEntry& e : pairs) {
-    ++row_start_[e.i + 1];
-    ++col_start_[e.j + 1];
-  }
-  for (int i = 0; i < n; ++i) {
-    row_start_[i + 1] += row_start_[i];
-    col_start_[i + 1] += col_start_[i];
-  }
-  col_pairs_.resize(np);
-  col_fill_.assign(col_start_.begin(), col_start_.end() - 1);
-  for (int k = 0; k < np; ++k) col_pairs_[col_fill_[pairs[k].j]++] = k;
-  pairs_indexed_ = true;
+void Engine::set_threads(int n) {
+  threads_ = std::max(1, n);
+  chunks_indexed_ = false;
 }
 
-// Forces for the current state. Serial (threads_ == 1) the pair loop accumulates into both spheres
-// as it goes. Threaded (docs/threading.md) it runs in three passes whose result is bitwise the
-// serial one for every thread count: (1) pair forces into pair_cf_ (pairs split in contiguous chunks;
-// each pair touches only its own history); (2) per sphere, the sum over its pairs in exactly the
-// serial order -- the pairs (k, i), k < i, by k (all precede the row of i in the sorted list), then
-// the row (i, j) by j -- followed by its walls; (3) per body, its members. The worst overlap is
-// reduced per chunk and combined in chunk order, pairs before walls, as the serial scan meets them.
-// `flatten`: every call in the serial loop is inlined (contact geometry, laws, Eigen kernels), so
-// that its speed does not depend on GCC's per-unit inlining budget, which the other law
-// instantiations and the threaded passes in this file would otherwise exhaust (docs/threading.md).
+// Chunks of the threaded force evaluation (compute_forces, docs/threading.md), rebuilt after every
+// neighbour build, removal or reordering and when the thread count changes: chunk t is the spheres
+// [chunk_first_[t], chunk_first_[t+1]) and their rows, the pairs [chunk_pair_[t], chunk_pair_[t+1]);
+// its cross pairs (j in a later chunk) are cross_pair_[cross_first_[t] .. cross_first_[t+1]).
+void Engine::index_chunks() {
+  const auto& pairs = neighbors_.pairs();
+  const int n = state_.size(), nt = threads_;
+  chunk_first_.resize(nt + 1);
+  chunk_pair_.resize(nt + 1);
+  cross_first_.assign(nt + 1, 0);
+  cross_pair_.clear();
+  // Chunks of about equal work, pairs + kSphereWork per sphere (the walls, the kick): spheres near
+  // the deck and in dense regions have longer rows. Any split gives the same sums. The work before
+  // sphere i, pairs_before(i) + kSphereWork i, grows with i: each split is a binary search.
+  constexpr long long kSphereWork = 4;
+  const int np = static_cast<int>(pairs.size());
+  auto pairs_before = [&](int i) {
+    return static_cast<int>(
+        std::lower_bound(pairs.begin(), pairs.end(), i, [](const PairEntry& e, int v) { return e.i < v; }) - pairs.begin());
+  };
+  const long long total = static_cast<long long>(np) + kSphereWork * n;
+  chunk_first_[0] = 0;
+  chunk_pair_[0] = 0;
+  chunk_first_[nt] = n;
+  chunk_pair_[nt] = np;
+  for (int t = 1; t < nt; ++t) {
+    const long long target = total * t / nt;
+    int lo = chunk_first_[t - 1], hi = n;  // first i with work(i) >= target
+    while (lo < hi) {
+      const int mid = lo + (hi - lo) / 2;
+      if (static_cast<long long>(pairs_before(mid)) + kSphereWork * mid < target) lo = mid + 1;
+      else hi = mid;
+    }
+    chunk_first_[t] = lo;
+    chunk_pair_[t] = pairs_before(lo);
+  }
+  // Cross pairs of each chunk, in pair order (chunks in parallel, then concatenated).
+  cross_parts_.resize(nt);
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+  for (int t = 0; t < nt; ++t) {
+    std::vector<int>& part = cross_parts_[t];
+    part.clear();
+    for (int k = chunk_pair_[t]; k < chunk_pair_[t + 1]; ++k)
+      if (pairs[k].j >= chunk_first_[t + 1]) part.push_back(k);
+  }
+  for (int t = 0; t < nt; ++t) {
+    cross_first_[t] = static_cast<int>(cross_pair_.size());
+    cross_pair_.insert(cross_pair_.end(), cross_parts_[t].begin(), cross_parts_[t].end());
+  }
+  cross_first_[nt] = static_cast<int>(cross_pair_.size());
+  // Incoming cross pairs of every chunk, ordered by j and, for equal j, by pair index (= by i): the
+  // serial order in which sphere j meets them. Counting sort by j, stable.
+  const int nc = static_cast<int>(cross_pair_.size());
+  incoming_first_.assign(n + 1, 0);
+  for (int c = 0; c < nc; ++c) ++incoming_first_[pairs[cross_pair_[c]].j + 1];
+  for (int i = 0; i < n; ++i) incoming_first_[i + 1] += incoming_first_[i];
+  incoming_.resize(nc);
+  incoming_fill_.assign(incoming_first_.begin(), incoming_first_.end() - 1);
+  for (int c = 0; c < nc; ++c) incoming_[incoming_fill_[pairs[cross_pair_[c]].j]++] = c;
+  cross_cf_.resize(nc);
+  cross_ratio_.resize(nc);
+  cross_hit_.resize(nc);
+  chunks_indexed_ = true;
+}
+
+// Forces for the current state (docs/threading.md). Sphere i's force is summed in one fixed order,
+// whatever the thread count: gravity, then its pairs (k, i), k < i, by k, then its own row (i, j)
+// by j (the pair list is sorted by (i, j), so every pair (k, i) lies in an earlier row), then its
+// deck, side-wall and blanking-plate contacts. One thread: one pass over the pair list, then one
+// over the spheres. N threads: the spheres are cut into N contiguous chunks, and chunk t owns the
+// rows of its spheres. The pairs reaching from chunk t into a later chunk (cross pairs) are evaluated
+// first and their forces kept (pass 1); each chunk then starts its spheres with the cross forces from
+// earlier chunks, all of smaller k and ordered by k, runs its rows, then its walls (pass 2). The sums
+// are therefore the serial ones, bit for bit; each pair touches only its own history, each chunk
+// writes only its own spheres. Bodies then sum their members (pass 3). The worst overlap is reduced
+// per chunk, pairs and walls apart, and combined in chunk order, pairs before walls: the value and
+// the first sphere of the serial scan (pairs in list order, then walls in sphere order).
+// `flatten`: every call in the loops is inlined (contact geometry, laws, Eigen kernels), so that
+// their speed does not depend on GCC's per-unit inlining budget, which the other law instantiations
+// in this file would otherwise exhaust (docs/threading.md).
 template <class N, class T, class R>
 __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& normal, const std::vector<T>& tangential,
                                                      const std::vector<R>& rolling) {
@@ -592,8 +726,10 @@ __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& norma
     }
     WallSlots& ws = p.walls[i];
     if (m == 0) {
-      ws.n = 0;
-      p.on_deck[i] = 0;
+      // Stores only where something changes: most spheres touch no wall, and an unconditional
+      // store would dirty (and write back) a cache line per sphere and step.
+      if (ws.n != 0) ws.n = 0;
+      if (p.on_deck[i] != 0) p.on_deck[i] = 0;
       return;
     }
     if (deck_touch && !p.on_deck[i]) ++p.deck_onsets[i];
@@ -622,7 +758,11 @@ __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& norma
           break;
         }
     }
-    WallSlots next;
+    // The new slots, gathered apart (a later contact may still read an old slot) and uninitialised
+    // (a WallSlots value would be zeroed, 228 bytes, for every touching sphere and step).
+    int next_n = 0;
+    int next_feature[kMaxWallSlots];
+    Vec3 next_history[kMaxWallSlots];
     const R& roll = rolling[wall_kind0_ + p.size_class[i]];
     const N& norm = normal[wall_kind0_ + p.size_class[i]];
     const T& tang = tangential[wall_kind0_ + p.size_class[i]];
@@ -632,14 +772,19 @@ __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& norma
       const ContactForce cf = contact_force(norm, tang, roll, g, dt_, hist);
       p.force[i] += cf.force;
       p.torque[i] += cf.torque_i;
-      if (next.n < kMaxWallSlots) {
-        next.feature[next.n] = fc[c].feature;
-        next.history[next.n] = hist;
-        ++next.n;
+      if (next_n < kMaxWallSlots) {
+        next_feature[next_n] = fc[c].feature;
+        next_history[next_n] = hist;
+        ++next_n;
       }
       w.take(fc[c].contact.overlap / (2.0 * r), i);
     }
-    ws = next;
+    // Back into the sphere's slots: the used ones only (a whole WallSlots is 228 bytes).
+    ws.n = next_n;
+    for (int s = 0; s < next_n; ++s) {
+      ws.feature[s] = next_feature[s];
+      ws.history[s] = next_history[s];
+    }
   };
 
   // Clumps: member forces summed into the body; torque about the centre of mass,
@@ -661,55 +806,62 @@ __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& norma
   };
 
   auto& pairs = neighbors_.pairs();
-  // The threaded passes as a function of their own (noinline): inlined here, they would double the
-  // size of this function and GCC would stop inlining the contact kernels into the serial loop
-  // (G1 single-thread 1.5x slower, BENCHMARKS.md "Large scenes and threads").
-  auto threaded = [&]() __attribute__((noinline)) {
-    if (!pairs_indexed_) index_pairs();
-    const int np = static_cast<int>(pairs.size());
-    pair_cf_.resize(np);
-    worst_parts_.assign(2 * nt, WorstOverlap{max_overlap_ratio_, -1});
-#pragma omp parallel for num_threads(nt) schedule(static, 1)
-    for (int t = 0; t < nt; ++t) {
-      WorstOverlap w{max_overlap_ratio_, -1};
-      for (int k = chunk_begin(np, nt, t), end = chunk_begin(np, nt, t + 1); k < end; ++k) {
-        double ratio = 0.0;
-        if (pair_contact(pairs[k], pair_cf_[k], ratio)) w.take(ratio, pairs[k].i);
+  // Pass 2 of one chunk: spheres [a, b) and their rows, pairs [k, k_end); cross pairs [c, c_end) of
+  // these rows (already evaluated) and the incoming cross pairs of these spheres (incoming_first_).
+  // The rows first, then the walls: each sphere's pair sum is complete before its walls are added.
+  auto chunk_forces = [&](int a, int b, int k, int k_end, int c, int c_end, WorstOverlap& wp_out, WorstOverlap& ww_out,
+                          FeatureContact* fc) __attribute__((always_inline)) {
+    // Local copies: the results live in memory that the force stores (doubles) could alias.
+    WorstOverlap wp = wp_out, ww = ww_out;
+    // Raw pointers held in registers (the closure's references would be reloaded after every store).
+    Vec3* const force = p.force.data();
+    Vec3* const torque = p.torque.data();
+    PairEntry* const pl = pairs.data();
+    const ContactForce* const ccf = cross_cf_.data();
+    const std::uint8_t* const hit = cross_hit_.data();
+    for (int i = a; i < b; ++i) {
+      Vec3 f = i < n_free_ ? Vec3(p.mass[i] * gravity_) : Vec3(Vec3::Zero());
+      Vec3 tq = Vec3::Zero();
+      for (int q = incoming_first_[i]; q < incoming_first_[i + 1]; ++q) {
+        const int x = incoming_[q];
+        if (!hit[x]) continue;
+        f -= ccf[x].force;
+        tq += ccf[x].torque_j;
       }
-      worst_parts_[t] = w;
+      force[i] = f;
+      torque[i] = tq;
     }
-#pragma omp parallel for num_threads(nt) schedule(static, 1)
-    for (int t = 0; t < nt; ++t) {
-      WorstOverlap w{max_overlap_ratio_, -1};
-      FeatureContact fc[kMaxDeckContacts + 5];
-      for (int i = chunk_begin(n, nt, t), end = chunk_begin(n, nt, t + 1); i < end; ++i) {
-        Vec3 f = i < n_free_ ? Vec3(p.mass[i] * gravity_) : Vec3(Vec3::Zero());
-        Vec3 tq = Vec3::Zero();
-        for (int c = col_start_[i]; c < col_start_[i + 1]; ++c) {
-          const int k = col_pairs_[c];
-          if (!pairs[k].touching) continue;
-          f -= pair_cf_[k].force;
-          tq += pair_cf_[k].torque_j;
+    int next = c < c_end ? cross_pair_[c] : k_end;
+    for (; k < k_end; ++k) {
+      PairEntry& e = pl[k];
+      if (k == next) {
+        if (hit[c]) {
+          force[e.i] += ccf[c].force;
+          torque[e.i] += ccf[c].torque_i;
+          wp.take(cross_ratio_[c], e.i);
         }
-        for (int k = row_start_[i]; k < row_start_[i + 1]; ++k) {
-          if (!pairs[k].touching) continue;
-          f += pair_cf_[k].force;
-          tq += pair_cf_[k].torque_i;
-        }
-        p.force[i] = f;
-        p.torque[i] = tq;
-        wall_contacts(i, w, fc);
+        ++c;
+        next = c < c_end ? cross_pair_[c] : k_end;
+        continue;
       }
-      worst_parts_[nt + t] = w;
+      ContactForce cf;
+      double ratio = 0.0;
+      if (!pair_contact(e, cf, ratio)) continue;
+      force[e.i] += cf.force;
+      force[e.j] -= cf.force;
+      torque[e.i] += cf.torque_i;
+      torque[e.j] += cf.torque_j;
+      wp.take(ratio, e.i);
     }
-    const int nb = bodies_.size();
-#pragma omp parallel for num_threads(nt) schedule(static)
-    for (int k = 0; k < nb; ++k) body_forces(k);
-    for (const WorstOverlap& w : worst_parts_)
-      if (w.index >= 0) worst.take(w.ratio, w.index);
+    for (int i = a; i < b; ++i) wall_contacts(i, ww, fc);
+    wp_out = wp;
+    ww_out = ww;
   };
 
   if (nt == 1) {
+    // One chunk: the same sums in the same order, as one pass over the pair list and one over the
+    // spheres, without the chunk loop's cross-pair bookkeeping (a row-by-row variant of this loop,
+    // walls after each row, was 8-10 % slower on G1).
     for (int i = 0; i < n_free_; ++i) {
       p.force[i] = p.mass[i] * gravity_;
       p.torque[i].setZero();
@@ -732,7 +884,36 @@ __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& norma
     for (int i = 0; i < n; ++i) wall_contacts(i, worst, fc);
     for (int k = 0; k < bodies_.size(); ++k) body_forces(k);
   } else {
-    threaded();
+    // The threaded passes as a function of their own (noinline): inlined here, they would double the
+    // size of this function and GCC would stop inlining the contact kernels into the serial loop.
+    [&]() __attribute__((noinline)) {
+      if (!chunks_indexed_) index_chunks();
+      worst_parts_.assign(2 * nt, WorstOverlap{max_overlap_ratio_, -1});
+      kick_bad_.assign(nt, -1);
+      const int nb = bodies_.size();
+#pragma omp parallel num_threads(nt)
+      {
+        // Cross pairs are independent of each other (own history, own result slot): split evenly.
+#pragma omp for schedule(static)
+        for (int x = 0; x < cross_first_[nt]; ++x)
+          cross_hit_[x] = pair_contact(pairs[cross_pair_[x]], cross_cf_[x], cross_ratio_[x]) ? 1 : 0;
+#pragma omp for schedule(static, 1)
+        for (int t = 0; t < nt; ++t) {
+          FeatureContact fc[kMaxDeckContacts + 5];
+          chunk_forces(chunk_first_[t], chunk_first_[t + 1], chunk_pair_[t], chunk_pair_[t + 1], cross_first_[t],
+                       cross_first_[t + 1], worst_parts_[t], worst_parts_[nt + t], fc);
+          // Velocity Verlet's second half-kick of the chunk's free spheres (Engine::step): no other
+          // chunk reads their velocities in this pass (in-chunk pairs only, cross forces are kept).
+          if (fused_kick_limit2_ >= 0.0)
+            kick_bad_[t] = second_half_range(p, chunk_first_[t], std::min(chunk_first_[t + 1], n_free_), dt_,
+                                             fused_kick_limit2_);
+        }
+#pragma omp for schedule(static)
+        for (int k = 0; k < nb; ++k) body_forces(k);
+      }
+      for (const WorstOverlap& w : worst_parts_)
+        if (w.index >= 0) worst.take(w.ratio, w.index);
+    }();
   }
   if (worst.index >= 0) {
     max_overlap_ratio_ = worst.ratio;

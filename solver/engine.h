@@ -48,6 +48,10 @@ namespace sievebench::solver {
 
 inline constexpr double kUnstableOverlapRatio = 0.25;   // of the smaller radius
 inline constexpr double kSpeedLimitFactor = 10.0;
+// Where passed spheres wait for the next compaction (Engine::remove_passed): the k-th buried sphere
+// at (0, 0, kBuriedZ + k kBuriedSpacing) m, 1000 km above the deck and 10 m from one another.
+inline constexpr double kBuriedZ = 1.0e6;
+inline constexpr double kBuriedSpacing = 10.0;
 // Spatial reordering (Engine::set_spatial_sort): every 10th rebuild, from 4096 free spheres on (G1's
 // 1310 spheres fit the L2 cache in any order and keep their packing order, hence their results).
 inline constexpr int kSortEveryRebuilds = 10;
@@ -79,16 +83,27 @@ class Engine {
   // `scene` must be valid (validate()); the engine copies what it needs. dt from the scene.
   Engine(const Scene& scene, const std::vector<PlacedParticle>& particles);
 
-  // Every sphere (free spheres first, then clump members; particles.h).
-  ParticleState& state() { return state_; }
-  const ParticleState& state() const { return state_; }
+  // Every sphere (free spheres first, then clump members; particles.h). The mutable accessor
+  // compacts the arrays first (flush_removals); the const one, like inventory, kinetic_energy and
+  // save_state, requires them compacted (std::logic_error otherwise).
+  ParticleState& state() {
+    flush_removals();
+    return state_;
+  }
+  const ParticleState& state() const {
+    require_flushed("state");
+    return state_;
+  }
+  // Spheres that passed the pass plane under velocity Verlet stay buried in the arrays until the
+  // next neighbour build (remove_passed in engine.cpp); this drops them now. Changes no result.
+  void flush_removals();
   // The rigid clumps. After editing their state (v, L via set_omega, x, q) call prepare().
   BodyState& bodies() { return bodies_; }
   const BodyState& bodies() const { return bodies_; }
-  int free_spheres() const { return n_free_; }
+  int free_spheres() const { return n_free_ - static_cast<int>(buried_.size()); }
   // Particles (free spheres + clumps) and spheres (free + members) in the simulation.
-  int particle_count() const { return n_free_ + bodies_.size(); }
-  int sphere_count() const { return state_.size(); }
+  int particle_count() const { return free_spheres() + bodies_.size(); }
+  int sphere_count() const { return state_.size() - static_cast<int>(buried_.size()); }
   // Remaining mass and count per class (free spheres and clumps).
   void inventory(std::vector<double>& mass_kg, std::vector<int>& count) const;
   // Deck-contact onset counters restart: 1 for a particle touching the deck now, else 0.
@@ -151,11 +166,17 @@ class Engine {
   template <class N, class T, class R>
   void compute_forces(const std::vector<N>& normal, const std::vector<T>& tangential, const std::vector<R>& rolling);
   void forces();
-  void remove_passed();
+  // Removes the spheres and bodies below z_pass_. `lowest_free_z`: the lowest free-sphere centre
+  // height after the drift when the integrator reported it (then the free spheres are not scanned
+  // unless it is below z_pass_), else -infinity.
+  void remove_passed(double lowest_free_z);
+  void mark_buried();
+  void compact_marked();
+  void require_flushed(const char* what) const;
   void rebuild();
   void sync_members();
   void flag(int particle_id, const std::string& cause);
-  void index_pairs();
+  void index_chunks();
   void sort_spheres();
 
   ParticleState state_;
@@ -187,6 +208,7 @@ class Engine {
   bool need_rebuild_ = true;
   std::vector<RemovedParticle> removed_;
   std::vector<int> old_to_new_;
+  std::vector<int> buried_;    // passed free spheres still in the arrays, in burial order
   std::optional<Instability> instability_;
   std::unordered_map<int, double> body_diameter_;  // clump id -> its sieve diameter (for save_state)
   // Threaded force evaluation (compute_forces): pair forces, per-sphere pair index, worst overlaps.
@@ -194,12 +216,18 @@ class Engine {
   int sort_every_ = kSortEveryRebuilds, sort_min_ = kSortMinSpheres;
   std::int64_t sorts_ = 0;
   std::vector<int> sort_key_, sort_count_, new_to_old_;
-  bool pairs_indexed_ = false;
-  std::vector<ContactForce> pair_cf_;
-  std::vector<int> row_start_, col_start_, col_pairs_, col_fill_;
+  // Chunks of the threaded force evaluation (index_chunks): first sphere and first pair per chunk,
+  // cross pairs per chunk (pair indices), their forces, and the incoming cross pairs per sphere.
+  bool chunks_indexed_ = false;
+  std::vector<int> chunk_first_, chunk_pair_, cross_first_, cross_pair_, incoming_first_, incoming_, incoming_fill_;
+  std::vector<std::vector<int>> cross_parts_;
+  std::vector<ContactForce> cross_cf_;
+  std::vector<double> cross_ratio_;
+  std::vector<std::uint8_t> cross_hit_;
   std::vector<WorstOverlap> worst_parts_;
-  std::vector<double> kick_max_;
-  std::vector<int> kick_bad_;
+  std::vector<double> kick_max_, kick_low_;  // per chunk: largest squared drift, lowest z
+  std::vector<int> kick_bad_;             // first too fast sphere per chunk (-1: none)
+  double fused_kick_limit2_ = -1.0;       // >= 0: compute_forces kicks (threaded velocity Verlet)
 };
 
 // Default Verlet skin when the scene gives none: 0.25 of the smallest sphere or member diameter (G1: 0.75 mm; CPU

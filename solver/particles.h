@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "solver/types.h"
@@ -68,13 +69,49 @@ struct ParticleState {
   }
 
   // Keeps particles with old_to_new[k] >= 0 (order preserved; old_to_new must be monotone).
+  // The prefix before the first removed sphere stays where it is; of the wall slots only the used
+  // ones move (slots at and beyond WallSlots::n are never read). On large beds a removal happens
+  // every few steps, and the full copy of every array was ~8 % of a step (G3).
   void compact(const std::vector<int>& old_to_new) {
-    auto squeeze = [&](auto& a) {
-      for (size_t k = 0; k < old_to_new.size(); ++k)
-        if (old_to_new[k] >= 0) a[old_to_new[k]] = a[k];
-      a.resize(static_cast<size_t>(kept(old_to_new)));
-    };
-    for_each_array(squeeze);
+    const Compaction plan = compaction(old_to_new);
+    for (int a = 0; a < kArrays; ++a) compact_array(a, plan);
+  }
+  // A compaction as compact_array() applies it: the map, the first index that moves and the count
+  // kept, found once for all the arrays.
+  struct Compaction {
+    const std::vector<int>& old_to_new;
+    size_t first = 0;
+    size_t kept = 0;
+  };
+  static Compaction compaction(const std::vector<int>& old_to_new) {
+    size_t first = 0;
+    while (first < old_to_new.size() && old_to_new[first] == static_cast<int>(first)) ++first;
+    return {old_to_new, first, static_cast<size_t>(kept(old_to_new))};
+  }
+  // One array of compact(), a in [0, kArrays): the arrays are independent, so that several threads
+  // may compact different ones at once (Engine::remove_passed).
+  void compact_array(int a, const Compaction& plan) {
+    const std::vector<int>& old_to_new = plan.old_to_new;
+    const size_t n = old_to_new.size();
+    visit_array(a, [&](auto& arr) {
+      using T = typename std::decay_t<decltype(arr)>::value_type;
+      for (size_t k = plan.first; k < n; ++k) {
+        const int to = old_to_new[k];
+        if (to < 0) continue;
+        if constexpr (std::is_same_v<T, WallSlots>) {
+          WallSlots& d = arr[static_cast<size_t>(to)];
+          const WallSlots& src = arr[k];
+          d.n = src.n;
+          for (int s = 0; s < src.n; ++s) {
+            d.feature[static_cast<size_t>(s)] = src.feature[static_cast<size_t>(s)];
+            d.history[static_cast<size_t>(s)] = src.history[static_cast<size_t>(s)];
+          }
+        } else {
+          arr[static_cast<size_t>(to)] = arr[k];
+        }
+      }
+      arr.resize(plan.kept);
+    });
   }
 
   // Reorders: the sphere at old index new_to_old[k] moves to index k (a permutation of [0, size())).
@@ -87,11 +124,35 @@ struct ParticleState {
     for_each_array(gather);
   }
 
+  // The per-sphere arrays, by number (every one must be listed: compaction and reordering go
+  // through this list only).
+  static constexpr int kArrays = 17;
+  template <class F>
+  void visit_array(int a, F&& f) {
+    switch (a) {
+      case 0: return f(x);
+      case 1: return f(v);
+      case 2: return f(omega);
+      case 3: return f(force);
+      case 4: return f(torque);
+      case 5: return f(x_build);
+      case 6: return f(radius);
+      case 7: return f(mass);
+      case 8: return f(inv_mass);
+      case 9: return f(inv_inertia);
+      case 10: return f(id);
+      case 11: return f(size_class);
+      case 12: return f(body);
+      case 13: return f(deck_onsets);
+      case 14: return f(on_deck);
+      case 15: return f(walls);
+      case 16: return f(origin);
+      default: return;
+    }
+  }
   template <class F>
   void for_each_array(F&& f) {
-    f(x), f(v), f(omega), f(force), f(torque), f(x_build);
-    f(radius), f(mass), f(inv_mass), f(inv_inertia);
-    f(id), f(size_class), f(body), f(deck_onsets), f(on_deck), f(walls), f(origin);
+    for (int a = 0; a < kArrays; ++a) visit_array(a, f);
   }
 
  private:

@@ -166,6 +166,7 @@ RunResult run(const Scene& scene, const RunHooks& hooks) {
   };
 
   auto saved_state = [&](SavedPhase phase, std::int64_t s) {
+    engine.flush_removals();
     SavedState st = engine.save_state(phase, s);
     for (const ClassSummary& c : result.classes) {
       st.class_names.push_back(c.name);
@@ -216,6 +217,7 @@ RunResult run(const Scene& scene, const RunHooks& hooks) {
     engine.reset_deck_onsets();
     std::vector<double> mass;
     std::vector<int> count;
+    engine.flush_removals();
     engine.inventory(mass, count);
     for (size_t k = 0; k < result.classes.size(); ++k) {
       result.classes[k].initial_count = count[k];
@@ -224,6 +226,7 @@ RunResult run(const Scene& scene, const RunHooks& hooks) {
   }
   const std::int64_t s_save = hooks.on_state && hooks.save_state_at_s > 0.0 ? steps_for(hooks.save_state_at_s, dt, 1) : -1;
   const bool vibrate = !stopped && !engine.instability();
+  engine.flush_removals();  // the samples and frames read the compacted arrays
   if (vibrate && s_resume > 0) {
     if (s_resume % n_out == 0) result.samples.push_back(sample(engine, result.classes, interval_of, n_intervals, engine.time()));
   } else if (vibrate) {
@@ -246,6 +249,7 @@ RunResult run(const Scene& scene, const RunHooks& hooks) {
       result.passages.push_back({r.particle_id, r.size_class, t, r.deck_contacts});
     if (engine.instability()) break;
     if (s % n_out == 0) {
+      engine.flush_removals();
       result.samples.push_back(sample(engine, result.classes, interval_of, n_intervals, t));
       if (hooks.on_frame) hooks.on_frame(capture_frame(engine, t));
     }

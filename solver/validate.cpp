@@ -446,16 +446,26 @@ void check_packing(Checker& c, const Scene& s) {
 
 // Particles of the run: class counts, counts from mass fractions, or the imported packing.
 double expected_particle_count(const Scene& s, const MaterialTable& table) {
-  if (const auto* ip = std::get_if<ImportedPacking>(&s.particles.packing)) return static_cast<double>(ip->particles.size());
-  if (const auto* sp = std::get_if<StatePacking>(&s.particles.packing)) return static_cast<double>(sp->state.spheres.size());
-  double n = 0.0;
-  for (size_t k = 0; k < s.particles.classes.size(); ++k) {
-    const SizeClass& sc = s.particles.classes[k];
-    if (sc.count) n += *sc.count;
-    else if (sc.mass_fraction && s.particles.total_mass_kg)
-      n += std::round(*sc.mass_fraction * *s.particles.total_mass_kg / table.class_mass_kg[k]);
-  }
-  return n;
+  struct Count {
+    const Scene& s;
+    const MaterialTable& table;
+    double operator()(const RandomPacking&) const {
+      double n = 0.0;
+      for (size_t k = 0; k < s.particles.classes.size(); ++k) {
+        const SizeClass& sc = s.particles.classes[k];
+        if (sc.count) n += *sc.count;
+        else if (sc.mass_fraction && s.particles.total_mass_kg)
+          n += std::round(*sc.mass_fraction * *s.particles.total_mass_kg / table.class_mass_kg[k]);
+      }
+      return n;
+    }
+    double operator()(const ImportedPacking& ip) const { return static_cast<double>(ip.particles.size()); }
+    // A saved bed: its free spheres and clumps (member spheres are not particles of their own).
+    double operator()(const StatePacking& sp) const {
+      return static_cast<double>(sp.state.free_spheres) + static_cast<double>(sp.state.bodies.size());
+    }
+  };
+  return std::visit(Count{s, table}, s.particles.packing);
 }
 
 // One pair of a kind as a law's per-pair check sees it (cj = -1: against a wall).
@@ -700,12 +710,23 @@ double min_contact_radius_m(const Scene& s, const SizeClass& sc) {
 }
 
 // Height [m] above the deck top from which the fill falls at most: the fill box's top face, or the
-// highest imported particle centre.
+// highest imported or saved particle centre (a saved bed: where the saved run left it).
 double fill_height_m(const Scene& s) {
-  if (const auto* rp = std::get_if<RandomPacking>(&s.particles.packing)) return rp->z_max_m.value_or(s.deck.side_wall_height_m);
-  double h = 0.0;
-  for (const auto& p : std::get<ImportedPacking>(s.particles.packing).particles) h = std::max(h, p.z_m);
-  return h;
+  struct Height {
+    double side_wall_m;
+    double operator()(const RandomPacking& rp) const { return rp.z_max_m.value_or(side_wall_m); }
+    double operator()(const ImportedPacking& ip) const {
+      double h = 0.0;
+      for (const auto& p : ip.particles) h = std::max(h, p.z_m);
+      return h;
+    }
+    double operator()(const StatePacking& sp) const {
+      double h = 0.0;
+      for (const auto& p : saved_state_particles(sp.state)) h = std::max(h, p.z_m);
+      return h;
+    }
+  };
+  return std::visit(Height{s.deck.side_wall_height_m}, s.particles.packing);
 }
 
 void warn_motion(Checker& c, const Scene& s) {

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <algorithm>
+#include <limits>
 
 #include "solver/bodies.h"
 #include "solver/integrate/rigid_rotation.h"
@@ -24,17 +25,26 @@ struct VelocityVerlet {};
 
 // The sphere kernels over [begin, end): the whole range for one thread, a chunk for each of several
 // (Engine::step; per-sphere updates, so any chunking gives the same bits).
-// Returns the largest squared displacement from x_build over the range.
-inline double first_half_range(ParticleState& p, int begin, int end, double dt) {
+// Returns the largest squared displacement from x_build over the range. With `lowest_z`, also the
+// lowest new centre height z [m] of the range (non-finite heights are never taken), so that the
+// engine's removal check (any z < z_pass) needs no pass of its own over the positions.
+template <bool kLowestZ = false>
+inline double first_half_range(ParticleState& p, int begin, int end, double dt, double* lowest_z = nullptr) {
   const double h = 0.5 * dt;
   double max_d2 = 0.0;
+  double low = std::numeric_limits<double>::infinity();
   for (int i = begin; i < end; ++i) {
     p.v[i] += (h * p.inv_mass[i]) * p.force[i];
     p.omega[i] += (h * p.inv_inertia[i]) * p.torque[i];
     p.x[i] += dt * p.v[i];
     const double d2 = (p.x[i] - p.x_build[i]).squaredNorm();
     max_d2 = d2 > max_d2 ? d2 : max_d2;
+    if constexpr (kLowestZ) {
+      const double z = p.x[i].z();
+      low = z < low ? z : low;
+    }
   }
+  if constexpr (kLowestZ) *lowest_z = low;
   return max_d2;
 }
 

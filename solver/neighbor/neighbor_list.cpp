@@ -7,7 +7,7 @@ namespace sievebench::solver {
 
 void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& radius,
                          const std::vector<int>& size_class, int n_classes, double skin,
-                         const std::vector<int>* body) {
+                         const std::vector<int>* body, int threads) {
   ++builds_;
   std::swap(old_, pairs_);
   pairs_.clear();
@@ -44,11 +44,45 @@ void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& 
   scratch_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (int i = 0; i < n; ++i) order_[scratch_[cell_of_[i]]++] = i;
 
-  size_t old_pos = 0;
-  for (int i = 0; i < n; ++i) {
+  const Grid g{dims[0], dims[1], dims[2]};
+  if (threads <= 1 || n < 2 * threads) {
+    build_rows(0, n, x, radius, size_class, n_classes, skin, body, g, pairs_, scratch_);
+    return;
+  }
+  // Rows in contiguous chunks, one per thread, then concatenated in order: the same list as the
+  // serial build (each row is sorted by j and takes its histories from the old list by (i, j)).
+  chunk_pairs_.resize(static_cast<size_t>(threads));
+  chunk_scratch_.resize(static_cast<size_t>(threads));
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+  for (int t = 0; t < threads; ++t) {
+    auto& out = chunk_pairs_[static_cast<size_t>(t)];
+    out.clear();
+    const int a = static_cast<int>(static_cast<long long>(n) * t / threads);
+    const int b = static_cast<int>(static_cast<long long>(n) * (t + 1) / threads);
+    build_rows(a, b, x, radius, size_class, n_classes, skin, body, g, out, chunk_scratch_[static_cast<size_t>(t)]);
+  }
+  size_t total = 0;
+  for (const auto& c : chunk_pairs_) total += c.size();
+  pairs_.resize(total);
+  size_t at = 0;
+  for (const auto& c : chunk_pairs_) {
+    std::copy(c.begin(), c.end(), pairs_.begin() + static_cast<std::ptrdiff_t>(at));
+    at += c.size();
+  }
+}
+
+// Rows [a, b) of the list, appended to `out`; histories from old_ (sorted by (i, j)).
+void NeighborList::build_rows(int a, int b, const std::vector<Vec3>& x, const std::vector<double>& radius,
+                              const std::vector<int>& size_class, int n_classes, double skin,
+                              const std::vector<int>* body, const Grid& g, std::vector<PairEntry>& out,
+                              std::vector<int>& scratch) const {
+  const int dims[3] = {g.nx, g.ny, g.nz};
+  size_t old_pos = static_cast<size_t>(
+      std::lower_bound(old_.begin(), old_.end(), a, [](const PairEntry& e, int i) { return e.i < i; }) - old_.begin());
+  for (int i = a; i < b; ++i) {
     const int c = cell_of_[i];
     const int cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
-    scratch_.clear();
+    scratch.clear();
     for (int z = std::max(0, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z) {
       for (int y = std::max(0, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y) {
         for (int xx = std::max(0, cx - 1); xx <= std::min(dims[0] - 1, cx + 1); ++xx) {
@@ -57,18 +91,18 @@ void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& 
             const int j = order_[k];
             if (j <= i) continue;
             const double cut = radius[i] + radius[j] + skin;
-            if ((x[i] - x[j]).squaredNorm() < cut * cut) scratch_.push_back(j);
+            if ((x[i] - x[j]).squaredNorm() < cut * cut) scratch.push_back(j);
           }
         }
       }
     }
     if (body && (*body)[i] >= 0) {
       const int bi = (*body)[i];
-      scratch_.erase(std::remove_if(scratch_.begin(), scratch_.end(), [&](int j) { return (*body)[j] == bi; }),
-                     scratch_.end());
+      scratch.erase(std::remove_if(scratch.begin(), scratch.end(), [&](int j) { return (*body)[j] == bi; }),
+                    scratch.end());
     }
-    std::sort(scratch_.begin(), scratch_.end());
-    for (const int j : scratch_) {
+    std::sort(scratch.begin(), scratch.end());
+    for (const int j : scratch) {
       PairEntry e;
       e.i = i;
       e.j = j;
@@ -78,7 +112,7 @@ void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& 
         e.touching = old_[old_pos].touching;
         e.history = old_[old_pos].history;
       }
-      pairs_.push_back(e);
+      out.push_back(e);
     }
   }
 }

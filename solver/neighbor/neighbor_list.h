@@ -28,8 +28,9 @@ class NeighborList {
  public:
   // Rebuilds from positions, radii and classes (n_classes for the kind index). With `body` (body
   // index per sphere, -1 = free sphere) pairs of two members of the same rigid body are left out.
+  // `threads` > 1 builds the rows in that many contiguous chunks in parallel: the same list.
   void build(const std::vector<Vec3>& x, const std::vector<double>& radius, const std::vector<int>& size_class,
-             int n_classes, double skin, const std::vector<int>* body = nullptr);
+             int n_classes, double skin, const std::vector<int>* body = nullptr, int threads = 1);
 
   // Drops pairs of removed particles and renumbers: old_to_new[k] = new index, or -1 if removed.
   void remove(const std::vector<int>& old_to_new);
@@ -45,8 +46,17 @@ class NeighborList {
   std::int64_t builds() const { return builds_; }
 
  private:
+  struct Grid {
+    int nx, ny, nz;
+  };
+  void build_rows(int a, int b, const std::vector<Vec3>& x, const std::vector<double>& radius,
+                  const std::vector<int>& size_class, int n_classes, double skin, const std::vector<int>* body,
+                  const Grid& g, std::vector<PairEntry>& out, std::vector<int>& scratch) const;
+
   std::vector<PairEntry> pairs_;
   std::vector<PairEntry> old_;
+  std::vector<std::vector<PairEntry>> chunk_pairs_;
+  std::vector<std::vector<int>> chunk_scratch_;
   std::vector<int> cell_of_, cell_start_, order_, scratch_;
   std::int64_t builds_ = 0;
 };

@@ -4,9 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "solver/insertion.h"
 #include "solver/simulation.h"
+#include "tests/solver/state_compare.h"
 #include "tests/solver/test_scenes.h"
 
 namespace sievebench::solver {
@@ -46,9 +52,96 @@ TEST(SolverEngine, PassesThroughHoleAndIsRemoved) {
     }
   }
   ASSERT_TRUE(removed);
-  ASSERT_EQ(e.state().size(), 1);
-  EXPECT_EQ(e.state().id[0], 8);
+  // Buried until the next neighbour build (Engine::remove_passed): the counts leave it out, and
+  // every read of the arrays that may not compact them refuses, naming the call.
+  EXPECT_EQ(e.particle_count(), 1);
+  EXPECT_EQ(e.sphere_count(), 1);
+  EXPECT_EQ(e.free_spheres(), 1);
+  const Engine& view = e;
+  std::vector<double> mass;
+  std::vector<int> count;
+  EXPECT_THROW((void)view.state(), std::logic_error);
+  EXPECT_THROW((void)view.kinetic_energy(), std::logic_error);
+  EXPECT_THROW((void)view.save_state(SavedPhase::vibrate, 1), std::logic_error);
+  try {
+    view.inventory(mass, count);
+    ADD_FAILURE() << "inventory read the arrays with a buried sphere";
+  } catch (const std::logic_error& err) {
+    EXPECT_NE(std::string(err.what()).find("inventory"), std::string::npos) << err.what();
+  }
+  e.flush_removals();
+  ASSERT_EQ(view.state().size(), 1);
+  EXPECT_EQ(view.state().id[0], 8);
+  view.inventory(mass, count);
+  EXPECT_EQ(count[0], 1);
   EXPECT_DOUBLE_EQ(e.pass_plane_z(), -1.0e-3);
+}
+
+// Under velocity Verlet a passed sphere is buried in the arrays until the next neighbour build
+// (Engine::remove_passed). The same bed stepped once with the burial and once with
+// flush_removals() after every step (a removal at once) must give bitwise the same run: the same
+// passages in the same steps, then the same state of every remaining sphere and clump. The bed has
+// clumps too, whose passage compacts at once with the buried spheres; 2 threads on one side.
+TEST(SolverEngine, BuriedPassagesGiveBitwiseTheRunOfAnImmediateRemoval) {
+  Scene s = testing::mixed_bed(80, 16, 20, 8, 0.012);
+  s.deck.width_m = 0.03;
+  s.motion = LinearMotion{25.0, 2.0e-3, std::numbers::pi / 4.0};
+  const std::vector<PlacedParticle> placed = initial_particles(s);
+  struct Run {
+    std::unique_ptr<Engine> engine;
+    std::vector<std::vector<std::pair<int, double>>> passed;  // (id, t) per step
+    int steps_with_buried = 0;
+    int clumps_passed = 0;  // classes 2 and 3 are the dumbbells and tetrahedra
+  };
+  auto stepped = [&](bool flush_every_step, int threads) {
+    Run r{std::make_unique<Engine>(s, placed), {}, 0, 0};
+    Engine& e = *r.engine;
+    e.set_threads(threads);
+    e.set_blanking_plate(true);
+    for (auto& v : e.state().v) v = Vec3(0.0, 0.0, -0.3);
+    for (auto& v : e.bodies().v) v = Vec3(0.0, 0.0, -0.3);
+    e.prepare();
+    for (int k = 0; k < 15000; ++k) {
+      if (k == 1000) {
+        e.set_blanking_plate(false);
+        e.set_deck_moving(true, e.time());
+      }
+      e.step();
+      std::vector<std::pair<int, double>> step_passed;
+      for (const auto& p : e.removed_last_step()) {
+        step_passed.emplace_back(p.particle_id, p.t_s);
+        r.clumps_passed += p.size_class >= 2 ? 1 : 0;
+      }
+      r.passed.push_back(step_passed);
+      if (flush_every_step) e.flush_removals();
+      // Spheres still buried: the const view refuses to show them (and the counts leave them out).
+      bool buried = false;
+      try {
+        (void)std::as_const(e).state();
+      } catch (const std::logic_error&) {
+        buried = true;
+      }
+      r.steps_with_buried += buried ? 1 : 0;
+    }
+    return r;
+  };
+  const Run buried = stepped(false, 1), at_once = stepped(true, 1), buried2 = stepped(false, 2);
+  ASSERT_FALSE(buried.engine->instability());
+  EXPECT_GT(buried.steps_with_buried, 0);  // the burial was exercised ...
+  EXPECT_EQ(at_once.steps_with_buried, 0);  // ... and the reference never buries
+  size_t passages = 0;
+  for (const auto& step : buried.passed) passages += step.size();
+  ASSERT_GT(passages, 10u);
+  EXPECT_GT(buried.clumps_passed, 0);
+  for (const Run* other : {&at_once, &buried2}) {
+    EXPECT_EQ(other->passed, buried.passed);
+    Engine& a = *buried.engine;
+    Engine& b = *other->engine;
+    EXPECT_EQ(a.particle_count(), b.particle_count());
+    testing::expect_bitwise_same_state(a, b);
+    EXPECT_EQ(a.kinetic_energy(), b.kinetic_energy());
+    EXPECT_EQ(a.neighbor_rebuilds(), b.neighbor_rebuilds());
+  }
 }
 
 // A sphere dropped onto the plate from 5 mm bounces a few times: every landing after a flight is

@@ -5,8 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 
+#include "solver/message_number.h"
+#include "solver/sanity.h"
 #include "solver/simulation.h"
 #include "test_scenes.h"
 
@@ -122,6 +125,28 @@ TEST(SolverSavedState, SettledBedServesAnotherOperatingPoint) {
   EXPECT_EQ(r.stop_reason, StopReason::completed);
   EXPECT_EQ(r.diagnostics.settle_steps, 0);
   EXPECT_EQ(r.classes[0].initial_count + r.classes[1].initial_count, static_cast<int>(st.free_spheres + st.bodies.size()));
+}
+
+// The plausibility warnings of a scene that starts from a saved bed read the bed's particles (they
+// used to throw std::bad_variant_access): the impact-overlap check takes its fall height from the
+// highest saved centre. The deck barely moves, so that the impact speed is sqrt(2 g h_max), and the
+// wall is soft, so that the warning fires and names that speed.
+TEST(SolverSavedState, SanityWarningsReadTheSavedBed) {
+  const SavedState st = capture(bed_scene(), 0.0);
+  Scene s = bed_scene();
+  s.material.particle_wall.law = LinearSpringParams{20.0, std::nullopt, 2.0 / 7.0};
+  s.motion = LinearMotion{25.0, 1.0e-6, 0.7853981633974483};
+  const Scene restored = from_state(s, st);
+  ASSERT_TRUE(validate(restored).empty());
+  double h_max = 0.0;
+  for (const PlacedParticle& q : saved_state_particles(st)) h_max = std::max(h_max, q.z_m);
+  ASSERT_GT(h_max, 0.0);
+  std::vector<Problem> warnings;
+  ASSERT_NO_THROW(warnings = sanity_warnings(restored));
+  const std::string speed = "impact speed " + message_number(std::sqrt(2.0 * s.gravity_m_s2 * h_max)) + " m/s";
+  bool found = false;
+  for (const Problem& w : warnings) found = found || w.message.find(speed) != std::string::npos;
+  EXPECT_TRUE(found) << "no overlap warning at " << speed;
 }
 
 // Broken files: "SOURCE:LINE: what", the line's text never quoted.

@@ -8,6 +8,7 @@
 #include "solver/engine.h"
 #include "solver/insertion.h"
 #include "solver/simulation.h"
+#include "tests/solver/state_compare.h"
 #include "tests/solver/test_scenes.h"
 
 namespace sievebench::solver {
@@ -82,29 +83,11 @@ TEST(SolverThreading, EngineStateIsBitwiseTheSameForEveryThreadCount) {
   const auto one = stepped(1);
   const auto two = stepped(3);
   ASSERT_FALSE(one->instability());
-  const ParticleState &a = one->state(), &b = two->state();
-  ASSERT_EQ(a.size(), b.size());
   int on_walls = 0;  // part of the bed has landed: deck contacts (with histories) are compared too
-  for (int i = 0; i < a.size(); ++i) on_walls += a.walls[i].n > 0;
+  for (int i = 0; i < one->state().size(); ++i) on_walls += one->state().walls[i].n > 0;
   ASSERT_GT(on_walls, 0);
-  for (int i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a.id[i], b.id[i]);
-    EXPECT_EQ(a.x[i], b.x[i]);
-    EXPECT_EQ(a.v[i], b.v[i]);
-    EXPECT_EQ(a.omega[i], b.omega[i]);
-    EXPECT_EQ(a.force[i], b.force[i]);
-    EXPECT_EQ(a.torque[i], b.torque[i]);
-    EXPECT_EQ(a.walls[i].n, b.walls[i].n);
-    for (int w = 0; w < a.walls[i].n; ++w) EXPECT_EQ(a.walls[i].history[w], b.walls[i].history[w]);
-  }
-  const BodyState &p = one->bodies(), &q = two->bodies();
-  ASSERT_EQ(p.size(), q.size());
-  ASSERT_GT(p.size(), 0);
-  for (int k = 0; k < p.size(); ++k) {
-    EXPECT_EQ(p.x[k], q.x[k]);
-    EXPECT_EQ(p.L[k], q.L[k]);
-    EXPECT_EQ(p.q[k].coeffs(), q.q[k].coeffs());
-  }
+  ASSERT_GT(one->bodies().size(), 0);
+  testing::expect_bitwise_same_state(*one, *two);
 }
 
 }  // namespace
