@@ -37,12 +37,13 @@ int main(int argc, char** argv) {
   for (const auto& c : r.result.classes) particles += c.initial_count;
   std::printf("scene %s threads %d particles %d settle_wall_s %.3f settle_cpu_s %.3f vibrate_wall_s %.3f "
               "vibrate_cpu_s %.3f particle_steps %lld particle_steps_per_cpu_s %.4g particle_steps_per_wall_s %.4g "
-              "rebuilds %lld",
+              "rebuilds %lld pair_steps %lld mean_coordination %.4g",
               argv[1], scene.run.threads, particles,
               r.settle_wall_s, r.settle_cpu_s, r.vibrate_wall_s, r.vibrate_cpu_s,
               static_cast<long long>(r.particle_steps), r.particle_steps_per_s,
               r.vibrate_wall_s > 0 ? static_cast<double>(r.particle_steps) / r.vibrate_wall_s : 0.0,
-              static_cast<long long>(r.neighbor_rebuilds));
+              static_cast<long long>(r.neighbor_rebuilds), static_cast<long long>(r.pair_steps),
+              r.mean_coordination);
   for (const auto& at : r.residuals) {
     std::printf(" R(%g)", at.t_s);
     for (const double f : at.remaining) std::printf(" %.17g", f);

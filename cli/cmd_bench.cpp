@@ -1,6 +1,8 @@
 // `sievebench bench g1|g2|g3 [--threads N] [--json]`: the gauge-scene benchmark (BENCHMARKS.md). Runs
 // the settle and the vibrated phase of a gauge scene (embedded data, jobs/documents/gauge_scene.h)
-// with N threads and prints wall and CPU seconds for each, particle-steps/s, and the remaining
+// with N threads and prints wall and CPU seconds for each, particle-steps/s, the work per
+// particle-step (neighbour-list pairs tested, `pair_steps`, and the bed's mean coordination number,
+// `mean_coordination`: what makes one scene's particle-step dearer than another's), and the remaining
 // fraction per class at 0.25, 0.5, 1, 1.5, 2, 3 s (those within the run) next to G1's reference band.
 #include <iomanip>
 #include <iostream>
@@ -42,6 +44,8 @@ nlohmann::json report_json(const std::string& scene_name, int threads, const job
           {"particle_steps_per_s", r.particle_steps_per_s},
           {"sphere_steps", r.sphere_steps},
           {"sphere_steps_per_s", r.sphere_steps_per_s},
+          {"pair_steps", r.pair_steps},
+          {"mean_coordination", r.mean_coordination},
           {"steps", r.steps},
           {"threads", threads},
           {"dt_s", r.result.diagnostics.dt_s},
@@ -57,8 +61,11 @@ void print_report(const std::string& scene_name, const jobs::GaugeReport& r, std
       << r.settle_cpu_s << " s\nvibrate  wall " << r.vibrate_wall_s << " s, CPU "
       << r.vibrate_cpu_s << " s\n"
       << std::scientific << std::setprecision(3) << "particle-steps " << double(r.particle_steps)
-      << ", " << r.particle_steps_per_s << " particle-steps/s (vibrated, per CPU second)\n\n"
-      << std::fixed << std::setprecision(3);
+      << ", " << r.particle_steps_per_s << " particle-steps/s (vibrated, per CPU second)\n"
+      << std::fixed << std::setprecision(2) << "pairs tested per particle-step "
+      << (r.particle_steps > 0 ? double(r.pair_steps) / double(r.particle_steps) : 0.0)
+      << ", mean coordination number " << r.mean_coordination << "\n\n"
+      << std::setprecision(3);
   const auto& band = jobs::g1_reference_band();
   out << std::setw(6) << "t_s";
   for (const auto& c : r.result.classes) out << std::setw(10) << c.name;

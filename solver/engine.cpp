@@ -504,6 +504,12 @@ void Engine::compact_marked() {
   }
 }
 
+std::int64_t Engine::touching_pairs() const {
+  std::int64_t n = 0;
+  for (const PairEntry& e : neighbors_.pairs()) n += e.touching ? 1 : 0;
+  return n;
+}
+
 void Engine::step() {
   removed_.clear();
   if (instability_) return;

@@ -145,6 +145,11 @@ class Engine {
   double skin() const { return skin_; }
   double max_overlap_ratio() const { return max_overlap_ratio_; }
   std::int64_t neighbor_rebuilds() const { return neighbors_.builds(); }
+  // Sphere-sphere pairs of the neighbour list, each tested for contact every step (centres within
+  // the cutoff plus the skin at the last build; a buried sphere's pairs stay until the next build).
+  std::int64_t pair_count() const { return static_cast<std::int64_t>(neighbors_.pairs().size()); }
+  // Sphere-sphere pairs in contact at the last force evaluation (a pass over the pairs: O(pairs)).
+  std::int64_t touching_pairs() const;
   const MaterialTable& material() const { return material_; }
   const Vec3& gravity() const { return gravity_; }
   // Threads of the force evaluation (from RunControl::threads; docs/threading.md). Any count gives

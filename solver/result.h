@@ -67,6 +67,10 @@ struct Diagnostics {
   double particle_steps_per_s = 0.0;   // particle_steps / vibrate_cpu_s
   std::int64_t sphere_steps = 0;       // same, counting every free sphere and clump member sphere
   double sphere_steps_per_s = 0.0;     // sphere_steps / vibrate_cpu_s
+  std::int64_t pair_steps = 0;         // sum over vibrate steps of the neighbour-list pairs tested (Engine::pair_count)
+  // Mean over the vibrate output times of the coordination number 2 C / N (C sphere-sphere
+  // contacts, N spheres in the simulation; walls and deck not counted); 0 without such samples.
+  double mean_coordination = 0.0;
   double pass_plane_z_m = 0.0;         // passage criterion plane (deck frame)
   std::int64_t neighbor_rebuilds = 0;
   double neighbor_skin_m = 0.0;

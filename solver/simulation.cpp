@@ -237,10 +237,13 @@ RunResult run(const Scene& scene, const RunHooks& hooks) {
     }
     if (hooks.on_frame) hooks.on_frame(capture_frame(engine, 0.0));
   }
+  double coordination_sum = 0.0;
+  int coordination_samples = 0;
   const Stopwatch vib;
   for (std::int64_t s = s_resume + 1; vibrate && s <= n_vibrate; ++s) {
     diag.particle_steps += engine.particle_count();
     diag.sphere_steps += engine.sphere_count();
+    diag.pair_steps += engine.pair_count();
     engine.step();
     ++step;
     const double t = static_cast<double>(s) * dt;
@@ -251,6 +254,10 @@ RunResult run(const Scene& scene, const RunHooks& hooks) {
     if (s % n_out == 0) {
       engine.flush_removals();
       result.samples.push_back(sample(engine, result.classes, interval_of, n_intervals, t));
+      if (engine.sphere_count() > 0) {
+        coordination_sum += 2.0 * static_cast<double>(engine.touching_pairs()) / engine.sphere_count();
+        ++coordination_samples;
+      }
       if (hooks.on_frame) hooks.on_frame(capture_frame(engine, t));
     }
     if (s == s_save) hooks.on_state(saved_state(SavedPhase::vibrate, s));
@@ -264,6 +271,7 @@ RunResult run(const Scene& scene, const RunHooks& hooks) {
   diag.cpu_time_s = total.cpu();
   diag.particle_steps_per_s = diag.vibrate_cpu_s > 0.0 ? static_cast<double>(diag.particle_steps) / diag.vibrate_cpu_s : 0.0;
   diag.sphere_steps_per_s = diag.vibrate_cpu_s > 0.0 ? static_cast<double>(diag.sphere_steps) / diag.vibrate_cpu_s : 0.0;
+  diag.mean_coordination = coordination_samples > 0 ? coordination_sum / coordination_samples : 0.0;
   diag.max_overlap_ratio = engine.max_overlap_ratio();
   diag.neighbor_rebuilds = engine.neighbor_rebuilds();
 

@@ -72,6 +72,8 @@ GaugeReport run_gauge(const solver::Scene& scene, const solver::RunHooks& hooks)
   rep.particle_steps = d.particle_steps;
   rep.sphere_steps = d.sphere_steps;
   rep.sphere_steps_per_s = d.sphere_steps_per_s;
+  rep.pair_steps = d.pair_steps;
+  rep.mean_coordination = d.mean_coordination;
   rep.steps = d.steps;
   rep.neighbor_rebuilds = d.neighbor_rebuilds;
   rep.max_overlap_ratio = d.max_overlap_ratio;

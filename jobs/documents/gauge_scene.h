@@ -57,6 +57,8 @@ struct GaugeReport {
   std::int64_t particle_steps = 0;
   std::int64_t sphere_steps = 0;       // free spheres + clump member spheres, vibrated phase
   double sphere_steps_per_s = 0.0;
+  std::int64_t pair_steps = 0;         // neighbour-list pairs tested, summed over the vibrated steps
+  double mean_coordination = 0.0;      // 2 contacts / spheres, mean over the vibrated output times
   std::int64_t steps = 0;
   std::int64_t neighbor_rebuilds = 0;
   double max_overlap_ratio = 0.0;

@@ -33,6 +33,25 @@ TEST(SolverEngine, RestingOverlapIsWeightOverStiffness) {
   EXPECT_EQ(e.state().deck_onsets[0], 1);
 }
 
+// The work counters of the benchmark: the neighbour list holds the pairs within r_i + r_j + skin
+// (here the touching pair and one at half a skin's gap), the contact count only the pair that
+// overlaps (1e-5 m of 3 mm spheres: after one step of ~1e-5 s from rest they still overlap); a
+// sphere 10 mm away is in neither.
+TEST(SolverEngine, PairAndContactCountsOfTheNeighbourList) {
+  Scene s = testing::base_scene();
+  s.run.neighbor_skin_m = 0.4e-3;
+  const double d = 3.0e-3, z = 0.02;
+  testing::use_packing(s, {{1, 0, d, 0.0, 0.0, z},
+                           {2, 0, d, d - 1.0e-5, 0.0, z},
+                           {3, 0, d, 2.0 * d - 1.0e-5 + 0.2e-3, 0.0, z},
+                           {4, 0, d, 0.0, 0.015, z}});
+  Engine e(s, initial_particles(s));
+  e.prepare();
+  e.step();
+  EXPECT_EQ(e.pair_count(), 2);
+  EXPECT_EQ(e.touching_pairs(), 1);
+}
+
 // Centred above a hole a 3 mm sphere falls through without touching; it is removed once its
 // centre is below z_pass = -t - A_z, and reported with zero deck contacts.
 TEST(SolverEngine, PassesThroughHoleAndIsRemoved) {

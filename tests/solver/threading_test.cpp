@@ -42,6 +42,8 @@ TEST(SolverThreading, ResidualCurveAndPassagesAreBitwiseTheSameForEveryThreadCou
   // The scene must really exercise contacts and passages, or the comparison says little.
   ASSERT_GT(one.passages.size(), 5u);
   ASSERT_GT(one.diagnostics.max_overlap_ratio, 0.0);
+  ASSERT_GT(one.diagnostics.pair_steps, 0);
+  ASSERT_GT(one.diagnostics.mean_coordination, 0.0);
   for (const int threads : {2}) {  // 3 (an uneven split) in the engine test below
     SCOPED_TRACE(threads);
     const RunResult r = run_with(s, threads);
@@ -59,6 +61,8 @@ TEST(SolverThreading, ResidualCurveAndPassagesAreBitwiseTheSameForEveryThreadCou
     }
     EXPECT_EQ(r.diagnostics.max_overlap_ratio, one.diagnostics.max_overlap_ratio);
     EXPECT_EQ(r.diagnostics.neighbor_rebuilds, one.diagnostics.neighbor_rebuilds);
+    EXPECT_EQ(r.diagnostics.pair_steps, one.diagnostics.pair_steps);
+    EXPECT_EQ(r.diagnostics.mean_coordination, one.diagnostics.mean_coordination);
   }
 }
 
