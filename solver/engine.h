@@ -216,7 +216,8 @@ class Engine {
   std::vector<int> buried_;    // passed free spheres still in the arrays, in burial order
   std::optional<Instability> instability_;
   std::unordered_map<int, double> body_diameter_;  // clump id -> its sieve diameter (for save_state)
-  // Threaded force evaluation (compute_forces): pair forces, per-sphere pair index, worst overlaps.
+  // Threads of the force loop, kicks and neighbour build (set_threads), and the spatial reordering
+  // (sort_spheres: every sort_every_-th build from sort_min_ free spheres on).
   int threads_ = 1;
   int sort_every_ = kSortEveryRebuilds, sort_min_ = kSortMinSpheres;
   std::int64_t sorts_ = 0;
