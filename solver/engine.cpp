@@ -21,6 +21,33 @@ int chunk_begin(int n, int T, int t) {
   return static_cast<int>(static_cast<long long>(n) * t / T);
 }
 
+// Pairs of the (i, j)-sorted list whose row lies before sphere i.
+int pairs_before(const std::vector<PairEntry>& pairs, int i) {
+  return static_cast<int>(
+      std::lower_bound(pairs.begin(), pairs.end(), i, [](const PairEntry& e, int v) { return e.i < v; }) - pairs.begin());
+}
+
+// Bounds first[0..nt] of nt contiguous chunks of about equal work over spheres [0, n): pairs of the
+// chunk's rows + kSphereWork per sphere (the walls, the kicks); spheres near the deck and in dense
+// regions have longer rows. The work before sphere i, pairs_before(i) + kSphereWork i, grows with
+// i: each bound is a binary search. Any split gives the same sums (Engine::compute_forces).
+void work_split(const std::vector<PairEntry>& pairs, int n, int nt, std::vector<int>& first) {
+  constexpr long long kSphereWork = 4;
+  const long long total = static_cast<long long>(pairs.size()) + kSphereWork * n;
+  first.assign(static_cast<size_t>(nt) + 1, 0);
+  first[static_cast<size_t>(nt)] = n;
+  for (int t = 1; t < nt; ++t) {
+    const long long target = total * t / nt;
+    int lo = first[static_cast<size_t>(t) - 1], hi = n;  // first i with work(i) >= target
+    while (lo < hi) {
+      const int mid = lo + (hi - lo) / 2;
+      if (static_cast<long long>(pairs_before(pairs, mid)) + kSphereWork * mid < target) lo = mid + 1;
+      else hi = mid;
+    }
+    first[static_cast<size_t>(t)] = lo;
+  }
+}
+
 std::string fmt(double v) {
   std::ostringstream os;
   os.precision(3);
@@ -285,6 +312,7 @@ void Engine::restore_state(const SavedState& saved) {
     state_.deck_onsets[i] = p.deck_onsets;
     WallSlots& w = state_.walls[i];
     w.n = std::min(kMaxWallSlots, static_cast<int>(p.walls.size()));
+    state_.has_walls[i] = w.n > 0 ? 1 : 0;
     for (int k = 0; k < w.n; ++k) {
       w.feature[k] = p.walls[static_cast<size_t>(k)].feature;
       w.history[k] = vec(p.walls[static_cast<size_t>(k)].history);
@@ -389,9 +417,26 @@ void Engine::sort_spheres() {
 void Engine::rebuild() {
   flush_removals();
   if (sort_every_ > 0 && n_free_ >= sort_min_ && neighbors_.builds() % sort_every_ == 0) sort_spheres();
-  state_.x_build = state_.x;
-  neighbors_.build(state_.x, state_.radius, state_.size_class, n_classes_, skin_,
-                   bodies_.size() > 0 ? &state_.body : nullptr, threads_);
+  const int nt = threads_, n = state_.size();
+  if (nt > 1 && n >= 2 * nt) {
+    // Thread t copies the build positions of, builds the rows of, and (index_chunks) sums the
+    // forces of the same spheres: chunks of equal work by the current list's rows (the new list's
+    // are nearly the same). On a machine whose cores share no cache this keeps a chunk's state and
+    // rows in its own core's cache (docs/threading.md).
+    work_split(neighbors_.pairs(), n, nt, build_first_);
+#pragma omp parallel for num_threads(nt) schedule(static, 1)
+    for (int t = 0; t < nt; ++t)
+      std::copy(state_.x.begin() + build_first_[t], state_.x.begin() + build_first_[t + 1],
+                state_.x_build.begin() + build_first_[t]);
+    neighbors_.build(state_.x, state_.radius, state_.size_class, n_classes_, skin_,
+                     bodies_.size() > 0 ? &state_.body : nullptr, nt, &build_first_);
+    build_split_valid_ = true;
+  } else {
+    state_.x_build = state_.x;
+    neighbors_.build(state_.x, state_.radius, state_.size_class, n_classes_, skin_,
+                     bodies_.size() > 0 ? &state_.body : nullptr, nt);
+    build_split_valid_ = false;
+  }
   need_rebuild_ = false;
   chunks_indexed_ = false;
 }
@@ -428,6 +473,7 @@ void Engine::remove_passed(double lowest_free_z) {
       state_.inv_mass[i] = 0.0;
       state_.inv_inertia[i] = 0.0;
       state_.walls[i].n = 0;
+      state_.has_walls[i] = 0;
       state_.on_deck[i] = 0;
       buried_.push_back(i);
     } else {
@@ -486,6 +532,7 @@ void Engine::compact_marked() {
     if (old_to_new_[i] >= 0) old_to_new_[i] = kept++;
   neighbors_.remove(old_to_new_);
   chunks_indexed_ = false;
+  build_split_valid_ = false;
   const Removal removal{old_to_new_, n_free_, nb > 0 ? &body_old_to_new_ : nullptr};
   std::visit([&](auto& integ) { scheme_compact(integ, removal); }, integrator_);
   if (threads_ > 1) {
@@ -517,34 +564,53 @@ void Engine::step() {
   // Velocity Verlet's sphere kicks in chunks when threaded (per-sphere updates; the max and the first
   // bad index are combined in chunk order: the serial values).
   const bool threaded_kicks = threads_ > 1 && std::holds_alternative<VelocityVerlet>(integrator_);
+  // Rebuild criterion. A pair left out of the list was at least r_i + r_j + skin apart at the build
+  // and can touch only once |dx_i| + |dx_j| > skin, which is at most the sum of the two largest
+  // displacements d1 + d2 from the build positions. Velocity Verlet tracks both (rebuild when
+  // d1 + d2 > skin); the other schemes report the largest only (rebuild when 2 d1 > skin). Clump
+  // members count as their body's largest member displacement, taken twice (d2 >= it).
+  TopTwo top;
+  bool top_two = false;
   double max_d2 = 0.0;
   // Velocity Verlet reports the lowest free-sphere height with its drift (remove_passed then scans
   // the positions only when something may have passed); other schemes leave it unknown.
   double lowest_z = -std::numeric_limits<double>::infinity();
   if (threaded_kicks) {
     const int nt = threads_, nf = n_free_;
-    kick_max_.assign(nt, 0.0);
-    kick_low_.assign(nt, 0.0);
+    kick_parts_.resize(static_cast<size_t>(nt));
+    // The chunks of the last force evaluation when they still index the arrays: every thread then
+    // kicks the spheres whose forces it summed and will sum next (on a machine whose cores do not
+    // share a cache, a sphere handed between threads costs a transfer of its cache lines).
+    const bool owned = chunks_indexed_;
 #pragma omp parallel for num_threads(nt) schedule(static, 1)
-    for (int t = 0; t < nt; ++t)
-      kick_max_[t] =
-          first_half_range<true>(state_, chunk_begin(nf, nt, t), chunk_begin(nf, nt, t + 1), dt_, &kick_low_[t]);
-    lowest_z = std::numeric_limits<double>::infinity();
     for (int t = 0; t < nt; ++t) {
-      max_d2 = kick_max_[t] > max_d2 ? kick_max_[t] : max_d2;
-      lowest_z = kick_low_[t] < lowest_z ? kick_low_[t] : lowest_z;
+      const int a = owned ? std::min(chunk_first_[t], nf) : chunk_begin(nf, nt, t);
+      const int b = owned ? std::min(chunk_first_[t + 1], nf) : chunk_begin(nf, nt, t + 1);
+      KickPart& part = kick_parts_[static_cast<size_t>(t)];
+      first_half_range(state_, a, b, dt_, part.top, part.lowest_z);
     }
+    lowest_z = std::numeric_limits<double>::infinity();
+    for (const KickPart& part : kick_parts_) {
+      top.merge(part.top);
+      lowest_z = part.lowest_z < lowest_z ? part.lowest_z : lowest_z;
+    }
+    top_two = true;
   } else if (std::holds_alternative<VelocityVerlet>(integrator_)) {
-    max_d2 = first_half_range<true>(state_, 0, n_free_, dt_, &lowest_z);
+    first_half_range(state_, 0, n_free_, dt_, top, lowest_z);
+    top_two = true;
   } else {
     max_d2 = std::visit([&](auto& integ) { return sphere_first_half(integ, state_, n_free_, dt_); }, integrator_);
   }
-  if (clumps)
-    max_d2 = std::max(max_d2, std::visit([&](auto& integ) { return body_first_half(integ, bodies_, state_, dt_); },
-                                         integrator_));
+  if (clumps) {
+    const double body_d2 = std::visit([&](auto& integ) { return body_first_half(integ, bodies_, state_, dt_); }, integrator_);
+    max_d2 = std::max(max_d2, body_d2);
+    top.take(body_d2);
+    top.take(body_d2);
+  }
   t_ += dt_;
   remove_passed(lowest_z);
-  if (need_rebuild_ || max_d2 > 0.25 * skin_ * skin_) rebuild();
+  const bool moved_out = top_two ? std::sqrt(top.first) + std::sqrt(top.second) > skin_ : max_d2 > 0.25 * skin_ * skin_;
+  if (need_rebuild_ || moved_out) rebuild();
   const double limit2 = speed_limit_ * speed_limit_;
   int bad = -1;
   if (threaded_kicks) {
@@ -553,8 +619,8 @@ void Engine::step() {
     fused_kick_limit2_ = limit2;
     forces();
     fused_kick_limit2_ = -1.0;
-    for (const int b : kick_bad_)
-      if (bad < 0) bad = b;
+    for (const KickPart& part : kick_parts_)
+      if (bad < 0) bad = part.bad;
   } else {
     forces();
     bad = std::visit([&](auto& integ) { return sphere_second_half(integ, state_, n_free_, dt_, limit2); },
@@ -595,6 +661,7 @@ void Engine::forces() {
 void Engine::set_threads(int n) {
   threads_ = std::max(1, n);
   chunks_indexed_ = false;
+  build_split_valid_ = false;
 }
 
 // Chunks of the threaded force evaluation (compute_forces, docs/threading.md), rebuilt after every
@@ -604,47 +671,26 @@ void Engine::set_threads(int n) {
 void Engine::index_chunks() {
   const auto& pairs = neighbors_.pairs();
   const int n = state_.size(), nt = threads_;
-  chunk_first_.resize(nt + 1);
+  // The split of the last neighbour build while it still indexes the arrays (its rows were built,
+  // and their positions copied, by the thread that owns them here), else a new one of this list.
+  if (build_split_valid_) chunk_first_ = build_first_;
+  else work_split(pairs, n, nt, chunk_first_);
   chunk_pair_.resize(nt + 1);
   cross_first_.assign(nt + 1, 0);
   cross_pair_.clear();
-  // Chunks of about equal work, pairs + kSphereWork per sphere (the walls, the kick): spheres near
-  // the deck and in dense regions have longer rows. Any split gives the same sums. The work before
-  // sphere i, pairs_before(i) + kSphereWork i, grows with i: each split is a binary search.
-  constexpr long long kSphereWork = 4;
-  const int np = static_cast<int>(pairs.size());
-  auto pairs_before = [&](int i) {
-    return static_cast<int>(
-        std::lower_bound(pairs.begin(), pairs.end(), i, [](const PairEntry& e, int v) { return e.i < v; }) - pairs.begin());
-  };
-  const long long total = static_cast<long long>(np) + kSphereWork * n;
-  chunk_first_[0] = 0;
-  chunk_pair_[0] = 0;
-  chunk_first_[nt] = n;
-  chunk_pair_[nt] = np;
-  for (int t = 1; t < nt; ++t) {
-    const long long target = total * t / nt;
-    int lo = chunk_first_[t - 1], hi = n;  // first i with work(i) >= target
-    while (lo < hi) {
-      const int mid = lo + (hi - lo) / 2;
-      if (static_cast<long long>(pairs_before(mid)) + kSphereWork * mid < target) lo = mid + 1;
-      else hi = mid;
-    }
-    chunk_first_[t] = lo;
-    chunk_pair_[t] = pairs_before(lo);
-  }
+  for (int t = 0; t <= nt; ++t) chunk_pair_[t] = pairs_before(pairs, chunk_first_[t]);
   // Cross pairs of each chunk, in pair order (chunks in parallel, then concatenated).
   cross_parts_.resize(nt);
 #pragma omp parallel for num_threads(nt) schedule(static, 1)
   for (int t = 0; t < nt; ++t) {
-    std::vector<int>& part = cross_parts_[t];
+    std::vector<int>& part = cross_parts_[t].pairs;
     part.clear();
     for (int k = chunk_pair_[t]; k < chunk_pair_[t + 1]; ++k)
       if (pairs[k].j >= chunk_first_[t + 1]) part.push_back(k);
   }
   for (int t = 0; t < nt; ++t) {
     cross_first_[t] = static_cast<int>(cross_pair_.size());
-    cross_pair_.insert(cross_pair_.end(), cross_parts_[t].begin(), cross_parts_[t].end());
+    cross_pair_.insert(cross_pair_.end(), cross_parts_[t].pairs.begin(), cross_parts_[t].pairs.end());
   }
   cross_first_[nt] = static_cast<int>(cross_pair_.size());
   // Incoming cross pairs of every chunk, ordered by j and, for equal j, by pair index (= by i): the
@@ -730,14 +776,17 @@ __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& norma
       const double o = r - (rel.z() + depth_);
       if (o > 0.0) fc[m++] = {kBlankingPlate, {Vec3::UnitZ(), o}};
     }
-    WallSlots& ws = p.walls[i];
     if (m == 0) {
       // Stores only where something changes: most spheres touch no wall, and an unconditional
       // store would dirty (and write back) a cache line per sphere and step.
-      if (ws.n != 0) ws.n = 0;
+      if (p.has_walls[i] != 0) {
+        p.walls[i].n = 0;
+        p.has_walls[i] = 0;
+      }
       if (p.on_deck[i] != 0) p.on_deck[i] = 0;
       return;
     }
+    WallSlots& ws = p.walls[i];
     if (deck_touch && !p.on_deck[i]) ++p.deck_onsets[i];
     p.on_deck[i] = deck_touch ? 1 : 0;
 
@@ -787,6 +836,7 @@ __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& norma
     }
     // Back into the sphere's slots: the used ones only (a whole WallSlots is 228 bytes).
     ws.n = next_n;
+    p.has_walls[i] = next_n > 0 ? 1 : 0;
     for (int s = 0; s < next_n; ++s) {
       ws.feature[s] = next_feature[s];
       ws.history[s] = next_history[s];
@@ -895,7 +945,8 @@ __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& norma
     [&]() __attribute__((noinline)) {
       if (!chunks_indexed_) index_chunks();
       worst_parts_.assign(2 * nt, WorstOverlap{max_overlap_ratio_, -1});
-      kick_bad_.assign(nt, -1);
+      kick_parts_.resize(static_cast<size_t>(nt));
+      for (KickPart& part : kick_parts_) part.bad = -1;
       const int nb = bodies_.size();
 #pragma omp parallel num_threads(nt)
       {
@@ -911,7 +962,7 @@ __attribute__((flatten)) void Engine::compute_forces(const std::vector<N>& norma
           // Velocity Verlet's second half-kick of the chunk's free spheres (Engine::step): no other
           // chunk reads their velocities in this pass (in-chunk pairs only, cross forces are kept).
           if (fused_kick_limit2_ >= 0.0)
-            kick_bad_[t] = second_half_range(p, chunk_first_[t], std::min(chunk_first_[t + 1], n_free_), dt_,
+            kick_parts_[static_cast<size_t>(t)].bad = second_half_range(p, chunk_first_[t], std::min(chunk_first_[t + 1], n_free_), dt_,
                                              fused_kick_limit2_);
         }
 #pragma omp for schedule(static)

@@ -14,7 +14,9 @@
 // One step (scheme from RunControl::integrator, integrate/integrator.h; default velocity Verlet):
 //   first half -> t += dt -> passage check (centre, clumps: centre of mass, below z_pass: removed,
 //   reported; the scheme's per-particle memory is compacted with the state) -> neighbour
-//   rebuild if some particle moved > skin/2 -> forces -> second half -> stability check.
+//   rebuild once the two largest displacements from the build sum to more than the skin
+//   (velocity Verlet; other schemes: once one exceeds skin/2) -> forces -> second half ->
+//   stability check.
 // Between the two halves the state shows the velocity the scheme wants the force evaluation to see
 // (velocity Verlet: half-step; verlet_corrected: full-step estimate; gear5: predicted); outside a
 // step() it is the velocity at time(). prepare() (re)starts the scheme's memory (Gear derivatives).
@@ -225,14 +227,28 @@ class Engine {
   // Chunks of the threaded force evaluation (index_chunks): first sphere and first pair per chunk,
   // cross pairs per chunk (pair indices), their forces, and the incoming cross pairs per sphere.
   bool chunks_indexed_ = false;
+  // Chunk bounds of the last threaded neighbour build (rebuild), valid until the arrays change.
+  std::vector<int> build_first_;
+  bool build_split_valid_ = false;
   std::vector<int> chunk_first_, chunk_pair_, cross_first_, cross_pair_, incoming_first_, incoming_, incoming_fill_;
-  std::vector<std::vector<int>> cross_parts_;
+  // Cross pairs found per chunk, each list on cache lines of its own (no false sharing of the
+  // vectors' end pointers between threads).
+  struct alignas(64) CrossPart {
+    std::vector<int> pairs;
+  };
+  std::vector<CrossPart> cross_parts_;
   std::vector<ContactForce> cross_cf_;
   std::vector<double> cross_ratio_;
   std::vector<std::uint8_t> cross_hit_;
   std::vector<WorstOverlap> worst_parts_;
-  std::vector<double> kick_max_, kick_low_;  // per chunk: largest squared drift, lowest z
-  std::vector<int> kick_bad_;             // first too fast sphere per chunk (-1: none)
+  // Per chunk of the threaded kicks, each on cache lines of its own (no false sharing): the two
+  // largest squared drifts, the lowest z [m], the first too fast sphere (-1: none).
+  struct alignas(64) KickPart {
+    TopTwo top;
+    double lowest_z = 0.0;
+    int bad = -1;
+  };
+  std::vector<KickPart> kick_parts_;
   double fused_kick_limit2_ = -1.0;       // >= 0: compute_forces kicks (threaded velocity Verlet)
 };
 

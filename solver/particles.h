@@ -34,6 +34,9 @@ struct ParticleState {
   std::vector<int> deck_onsets;       // contact onsets with the deck surface (see Engine)
   std::vector<std::uint8_t> on_deck;  // touched the deck surface in the last force evaluation
   std::vector<WallSlots> walls;
+  // 1 while walls[i].n > 0: the loop over spheres reads this byte first, so that a sphere touching
+  // no wall costs no load of its 228-byte WallSlots (on a large bed those loads miss the cache).
+  std::vector<std::uint8_t> has_walls;
   // Index of the sphere at creation (add order): spatial reordering (Engine::rebuild) permutes the
   // free spheres, outputs list spheres in origin order (the order of the packing).
   std::vector<int> origin;
@@ -57,6 +60,7 @@ struct ParticleState {
     deck_onsets.push_back(0);
     on_deck.push_back(0);
     walls.emplace_back();
+    has_walls.push_back(0);
     origin.push_back(static_cast<int>(origin.size()));
   }
 
@@ -126,7 +130,7 @@ struct ParticleState {
 
   // The per-sphere arrays, by number (every one must be listed: compaction and reordering go
   // through this list only).
-  static constexpr int kArrays = 17;
+  static constexpr int kArrays = 18;
   template <class F>
   void visit_array(int a, F&& f) {
     switch (a) {
@@ -147,6 +151,7 @@ struct ParticleState {
       case 14: return f(on_deck);
       case 15: return f(walls);
       case 16: return f(origin);
+      case 17: return f(has_walls);
       default: return;
     }
   }

@@ -23,29 +23,54 @@ namespace sievebench::solver {
 
 struct VelocityVerlet {};
 
+// The two largest squared displacements from x_build seen (0 while fewer were seen): the neighbour
+// list stays exact while their square roots sum to at most the skin (Engine::step). Merging in any
+// order gives the same values (max and min are exact).
+struct TopTwo {
+  double first = 0.0, second = 0.0;
+  void take(double d2) {
+    second = d2 > second ? (d2 > first ? first : d2) : second;
+    first = d2 > first ? d2 : first;
+  }
+  void merge(const TopTwo& o) {
+    second = std::max(std::max(second, o.second), std::min(first, o.first));
+    first = std::max(first, o.first);
+  }
+};
+
 // The sphere kernels over [begin, end): the whole range for one thread, a chunk for each of several
 // (Engine::step; per-sphere updates, so any chunking gives the same bits).
-// Returns the largest squared displacement from x_build over the range. With `lowest_z`, also the
-// lowest new centre height z [m] of the range (non-finite heights are never taken), so that the
-// engine's removal check (any z < z_pass) needs no pass of its own over the positions.
-template <bool kLowestZ = false>
-inline double first_half_range(ParticleState& p, int begin, int end, double dt, double* lowest_z = nullptr) {
+// Returns the largest squared displacement from x_build over the range.
+inline double first_half_range(ParticleState& p, int begin, int end, double dt) {
   const double h = 0.5 * dt;
   double max_d2 = 0.0;
-  double low = std::numeric_limits<double>::infinity();
   for (int i = begin; i < end; ++i) {
     p.v[i] += (h * p.inv_mass[i]) * p.force[i];
     p.omega[i] += (h * p.inv_inertia[i]) * p.torque[i];
     p.x[i] += dt * p.v[i];
     const double d2 = (p.x[i] - p.x_build[i]).squaredNorm();
     max_d2 = d2 > max_d2 ? d2 : max_d2;
-    if constexpr (kLowestZ) {
-      const double z = p.x[i].z();
-      low = z < low ? z : low;
-    }
   }
-  if constexpr (kLowestZ) *lowest_z = low;
   return max_d2;
+}
+
+// The same kernel for the engine: the two largest squared displacements of the range into `top`,
+// and the lowest new centre height z [m] of the range into `lowest_z` (non-finite heights are never
+// taken), so that the removal check (any z < z_pass) needs no pass of its own over the positions.
+inline void first_half_range(ParticleState& p, int begin, int end, double dt, TopTwo& top, double& lowest_z) {
+  const double h = 0.5 * dt;
+  TopTwo t;
+  double low = std::numeric_limits<double>::infinity();
+  for (int i = begin; i < end; ++i) {
+    p.v[i] += (h * p.inv_mass[i]) * p.force[i];
+    p.omega[i] += (h * p.inv_inertia[i]) * p.torque[i];
+    p.x[i] += dt * p.v[i];
+    t.take((p.x[i] - p.x_build[i]).squaredNorm());
+    const double z = p.x[i].z();
+    low = z < low ? z : low;
+  }
+  top = t;
+  lowest_z = low;
 }
 
 // Returns the index of the first particle in the range whose speed s = sqrt(|v|^2 + |w r|^2)

@@ -2,17 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace sievebench::solver {
 
 void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& radius,
                          const std::vector<int>& size_class, int n_classes, double skin,
-                         const std::vector<int>* body, int threads) {
+                         const std::vector<int>* body, int threads, const std::vector<int>* row_first) {
   ++builds_;
   std::swap(old_, pairs_);
-  pairs_.clear();
   const int n = static_cast<int>(x.size());
-  if (n == 0) return;
+  if (n == 0) {
+    pairs_.clear();
+    return;
+  }
   Vec3 lo = x[0], hi = x[0];
   double r_max = 0.0;
   for (int i = 0; i < n; ++i) {
@@ -46,28 +49,40 @@ void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& 
 
   const Grid g{dims[0], dims[1], dims[2]};
   if (threads <= 1 || n < 2 * threads) {
+    pairs_.clear();
     build_rows(0, n, x, radius, size_class, n_classes, skin, body, g, pairs_, scratch_);
     return;
   }
   // Rows in contiguous chunks, one per thread, then concatenated in order: the same list as the
   // serial build (each row is sorted by j and takes its histories from the old list by (i, j)).
-  chunk_pairs_.resize(static_cast<size_t>(threads));
-  chunk_scratch_.resize(static_cast<size_t>(threads));
-#pragma omp parallel for num_threads(threads) schedule(static, 1)
-  for (int t = 0; t < threads; ++t) {
-    auto& out = chunk_pairs_[static_cast<size_t>(t)];
-    out.clear();
-    const int a = static_cast<int>(static_cast<long long>(n) * t / threads);
-    const int b = static_cast<int>(static_cast<long long>(n) * (t + 1) / threads);
-    build_rows(a, b, x, radius, size_class, n_classes, skin, body, g, out, chunk_scratch_[static_cast<size_t>(t)]);
+  if (row_first) {
+    bool ok = static_cast<int>(row_first->size()) == threads + 1 && row_first->front() == 0 && row_first->back() == n;
+    for (int t = 0; ok && t < threads; ++t) ok = (*row_first)[t] <= (*row_first)[t + 1];
+    if (!ok) throw std::logic_error("NeighborList::build: row chunks do not cover the spheres in order");
   }
-  size_t total = 0;
-  for (const auto& c : chunk_pairs_) total += c.size();
-  pairs_.resize(total);
-  size_t at = 0;
-  for (const auto& c : chunk_pairs_) {
-    std::copy(c.begin(), c.end(), pairs_.begin() + static_cast<std::ptrdiff_t>(at));
-    at += c.size();
+  chunks_.resize(static_cast<size_t>(threads));
+  chunk_at_.assign(static_cast<size_t>(threads) + 1, 0);
+#pragma omp parallel num_threads(threads)
+  {
+#pragma omp for schedule(static, 1)
+    for (int t = 0; t < threads; ++t) {
+      ChunkBuffers& buf = chunks_[static_cast<size_t>(t)];
+      auto& out = buf.pairs;
+      out.clear();
+      const int a = row_first ? (*row_first)[t] : static_cast<int>(static_cast<long long>(n) * t / threads);
+      const int b = row_first ? (*row_first)[t + 1] : static_cast<int>(static_cast<long long>(n) * (t + 1) / threads);
+      build_rows(a, b, x, radius, size_class, n_classes, skin, body, g, out, buf.scratch);
+    }
+#pragma omp single
+    {
+      for (int t = 0; t < threads; ++t) chunk_at_[t + 1] = chunk_at_[t] + chunks_[static_cast<size_t>(t)].pairs.size();
+      // pairs_ holds the list of two builds ago: resizing constructs only the difference.
+      pairs_.resize(chunk_at_[static_cast<size_t>(threads)]);
+    }
+#pragma omp for schedule(static, 1)
+    for (int t = 0; t < threads; ++t)
+      std::copy(chunks_[static_cast<size_t>(t)].pairs.begin(), chunks_[static_cast<size_t>(t)].pairs.end(),
+                pairs_.begin() + static_cast<std::ptrdiff_t>(chunk_at_[static_cast<size_t>(t)]));
   }
 }
 

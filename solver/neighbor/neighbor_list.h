@@ -2,8 +2,9 @@
 //
 // Contract: pairs (i < j), not two members of one clump, with |x_i - x_j| < r_i + r_j + skin, sorted by (i, j). Cells have edge
 // >= 2 r_max + skin, so scanning the 27 cells around a particle's cell finds every such pair. The list
-// stays valid (contains every touching pair) while no particle has moved more than skin/2 since the
-// build: the owner rebuilds when that happens. Each entry carries its tangential-spring history; a
+// stays valid (contains every touching pair) while no two particles have moved more than the skin
+// together since the build (|dx_i| + |dx_j| <= skin for every i, j; the owner checks the two
+// largest displacements and rebuilds when their sum exceeds the skin). Each entry carries its tangential-spring history; a
 // rebuild keeps the history of every pair present in both lists (keyed by the pair's indices, which
 // remain stable between rebuilds; remove() renumbers monotonically so the keys stay sorted).
 #pragma once
@@ -28,9 +29,13 @@ class NeighborList {
  public:
   // Rebuilds from positions, radii and classes (n_classes for the kind index). With `body` (body
   // index per sphere, -1 = free sphere) pairs of two members of the same rigid body are left out.
-  // `threads` > 1 builds the rows in that many contiguous chunks in parallel: the same list.
+  // `threads` > 1 builds the rows in that many contiguous chunks in parallel: the same list. Chunk t
+  // is the rows [(*row_first)[t], (*row_first)[t+1]) when `row_first` is given (threads + 1 ordered
+  // bounds from 0 to x.size()), else an even split; thread t also writes its chunk's part of the
+  // list, so that the rows stay in the cache of the thread that owns those spheres.
   void build(const std::vector<Vec3>& x, const std::vector<double>& radius, const std::vector<int>& size_class,
-             int n_classes, double skin, const std::vector<int>* body = nullptr, int threads = 1);
+             int n_classes, double skin, const std::vector<int>* body = nullptr, int threads = 1,
+             const std::vector<int>* row_first = nullptr);
 
   // Drops pairs of removed particles and renumbers: old_to_new[k] = new index, or -1 if removed.
   void remove(const std::vector<int>& old_to_new);
@@ -55,8 +60,14 @@ class NeighborList {
 
   std::vector<PairEntry> pairs_;
   std::vector<PairEntry> old_;
-  std::vector<std::vector<PairEntry>> chunk_pairs_;
-  std::vector<std::vector<int>> chunk_scratch_;
+  // Per-thread buffers of a threaded build, each on cache lines of its own: a push_back writes the
+  // vector's end pointer, and two threads writing one line take turns owning it (false sharing).
+  struct alignas(64) ChunkBuffers {
+    std::vector<PairEntry> pairs;
+    std::vector<int> scratch;
+  };
+  std::vector<ChunkBuffers> chunks_;
+  std::vector<size_t> chunk_at_;
   std::vector<int> cell_of_, cell_start_, order_, scratch_;
   std::int64_t builds_ = 0;
 };

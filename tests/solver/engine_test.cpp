@@ -52,6 +52,61 @@ TEST(SolverEngine, PairAndContactCountsOfTheNeighbourList) {
   EXPECT_EQ(e.touching_pairs(), 1);
 }
 
+// Rebuild criterion of velocity Verlet: the list is rebuilt once the two largest displacements
+// from the build positions sum to more than the skin. Three spheres in free space (no gravity, far
+// from the deck and walls), skin 0.4 mm, drift at 1 m/s: one sphere alone may travel up to the whole
+// skin before a rebuild, two together up to half the skin each.
+TEST(SolverEngine, RebuildsWhenTheTwoLargestDisplacementsExceedTheSkin) {
+  auto rebuilds_after = [](bool two_moving, double travel_m) {
+    Scene s = testing::base_scene();
+    s.gravity_m_s2 = 0.0;
+    s.run.neighbor_skin_m = 0.4e-3;
+    testing::use_packing(s, {{1, 0, 3e-3, -0.01, 0.0, 0.02}, {2, 0, 3e-3, 0.0, 0.0, 0.02}, {3, 0, 3e-3, 0.01, 0.0, 0.02}});
+    Engine e(s, initial_particles(s));
+    e.state().v[0] = Vec3(0.0, 1.0, 0.0);
+    if (two_moving) e.state().v[2] = Vec3(0.0, -1.0, 0.0);
+    e.prepare();
+    const std::int64_t before = e.neighbor_rebuilds();
+    // Steps of travel_m at 1 m/s, rounded down: the displacement stays below travel_m.
+    const auto steps = static_cast<int>(std::floor(travel_m / e.dt()));
+    for (int k = 0; k < steps; ++k) e.step();
+    return e.neighbor_rebuilds() - before;
+  };
+  EXPECT_EQ(rebuilds_after(false, 0.9 * 0.4e-3), 0);   // 0.9 skin: beyond skin/2, no rebuild
+  EXPECT_EQ(rebuilds_after(false, 1.1 * 0.4e-3), 1);
+  EXPECT_EQ(rebuilds_after(true, 0.45 * 0.4e-3), 0);   // 0.9 skin together
+  EXPECT_EQ(rebuilds_after(true, 0.55 * 0.4e-3), 1);
+}
+
+// The criterion never misses a contact: two spheres approaching head on, starting 1.05 skins
+// beyond contact (outside the list), run bitwise as with a skin so large that they are always in
+// the list (pairs apart contribute nothing, so the lists differ only in pairs that do not touch).
+TEST(SolverEngine, ApproachFromOutsideTheListRunsAsWithAWideSkin) {
+  auto run = [](double skin_m) {
+    Scene s = testing::base_scene();
+    s.gravity_m_s2 = 0.0;
+    s.run.neighbor_skin_m = skin_m;
+    const double d = 3e-3, gap = 1.05 * 0.4e-3;
+    testing::use_packing(s, {{1, 0, d, -0.5 * (d + gap), 0.0, 0.02}, {2, 0, d, 0.5 * (d + gap), 0.0, 0.02}});
+    auto e = std::make_unique<Engine>(s, initial_particles(s));
+    e->state().v[0] = Vec3(0.5, 0.0, 0.0);
+    e->state().v[1] = Vec3(-0.5, 0.0, 0.0);
+    e->prepare();
+    int touching_steps = 0;
+    for (int k = 0; k < 4000; ++k) {
+      e->step();
+      touching_steps += e->touching_pairs() > 0;
+    }
+    return std::make_pair(std::move(e), touching_steps);
+  };
+  const auto [narrow, narrow_touching] = run(0.4e-3);
+  const auto [wide, wide_touching] = run(10e-3);
+  EXPECT_GT(narrow_touching, 0);  // they collide (and separate: 4000 steps is many contact times)
+  EXPECT_EQ(narrow_touching, wide_touching);
+  EXPECT_GT(narrow->neighbor_rebuilds(), 1);
+  testing::expect_bitwise_same_state(*narrow, *wide);
+}
+
 // Centred above a hole a 3 mm sphere falls through without touching; it is removed once its
 // centre is below z_pass = -t - A_z, and reported with zero deck contacts.
 TEST(SolverEngine, PassesThroughHoleAndIsRemoved) {

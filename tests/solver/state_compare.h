@@ -20,6 +20,8 @@ inline void expect_bitwise_same_state(Engine& one, Engine& other) {
     EXPECT_EQ(a.force[i], b.force[i]);
     EXPECT_EQ(a.torque[i], b.torque[i]);
     EXPECT_EQ(a.walls[i].n, b.walls[i].n);
+    EXPECT_EQ(a.has_walls[i], b.has_walls[i]);
+    EXPECT_EQ(a.has_walls[i] != 0, a.walls[i].n > 0);
     for (int w = 0; w < a.walls[i].n; ++w) EXPECT_EQ(a.walls[i].history[w], b.walls[i].history[w]);
   }
   const BodyState &p = one.bodies(), &q = other.bodies();
