@@ -52,7 +52,10 @@ struct LawOf;
 // Completes the geometry of particle i (centre x_i, radius r_i, velocity v_i, spin w_i) touching a
 // particle j. Contact radii r - delta/2; relative velocity at the contact point
 //   v_rel = v_i - v_j + n x (lever_i w_i + lever_j w_j).
-inline ContactGeometry sphere_sphere_geometry(const ContactPoint& cp, const Vec3& x_i, double r_i, const Vec3& v_i,
+// Always inlined (as the laws' kernels): the engine's contact loop relies on `flatten`, which GCC
+// does not always honour for a call in a function as large as Engine::compute_forces; a call per
+// touching pair cost G1's settling 9 % when it stayed out of line.
+[[gnu::always_inline]] inline ContactGeometry sphere_sphere_geometry(const ContactPoint& cp, const Vec3& x_i, double r_i, const Vec3& v_i,
                                               const Vec3& w_i, double r_j, const Vec3& v_j, const Vec3& w_j,
                                               double m_eff) {
   ContactGeometry g;
@@ -69,7 +72,7 @@ inline ContactGeometry sphere_sphere_geometry(const ContactPoint& cp, const Vec3
 }
 
 // Same against a rigid wall feature translating with velocity v_wall (no wall spin).
-inline ContactGeometry sphere_wall_geometry(const ContactPoint& cp, const Vec3& x_i, double r_i, const Vec3& v_i,
+[[gnu::always_inline]] inline ContactGeometry sphere_wall_geometry(const ContactPoint& cp, const Vec3& x_i, double r_i, const Vec3& v_i,
                                             const Vec3& w_i, const Vec3& v_wall, double m_i) {
   ContactGeometry g;
   g.normal = cp.normal;

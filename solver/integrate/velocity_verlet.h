@@ -28,9 +28,11 @@ struct VelocityVerlet {};
 // order gives the same values (max and min are exact).
 struct TopTwo {
   double first = 0.0, second = 0.0;
+  // Branch-free (minsd/maxsd): on a settling bed the order of the displacements is random, and
+  // branches on it mispredict. A NaN d2 is never taken (a non-finite state is the stability check's).
   void take(double d2) {
-    second = d2 > second ? (d2 > first ? first : d2) : second;
-    first = d2 > first ? d2 : first;
+    second = std::max(second, std::min(d2, first));
+    first = std::max(first, d2);
   }
   void merge(const TopTwo& o) {
     second = std::max(std::max(second, o.second), std::min(first, o.first));
