@@ -451,18 +451,30 @@ void Engine::rebuild() {
 // sphere's force sum is that of the compacted arrays, and the results are bitwise those of removing
 // at once; a removal no longer costs a pass over every per-sphere array and the pair list (on a
 // large bed fines pass every few steps, and that pass grew with the bed).
-void Engine::remove_passed(double lowest_free_z) {
+void Engine::remove_passed(double lowest_free_z, const std::vector<KickPart>* parts) {
   const int nb = bodies_.size();
   bool free_passed = false, body_passed = false;
-  if (lowest_free_z < z_pass_)
+  if (parts) {
+    for (const KickPart& part : *parts) free_passed = free_passed || !part.passed.empty();
+  } else if (lowest_free_z < z_pass_) {
     for (int i = 0; i < n_free_ && !free_passed; ++i) free_passed = state_.x[i].z() < z_pass_;
+  }
   for (int k = 0; k < nb && !body_passed; ++k) body_passed = bodies_.x[k].z() < z_pass_;
   if (!free_passed && !body_passed) return;
   const size_t first_removed = removed_.size();
   const bool bury = !body_passed && std::holds_alternative<VelocityVerlet>(integrator_);
   if (!bury) mark_buried();
-  for (int i = 0; i < n_free_; ++i) {
-    if (!(state_.x[i].z() < z_pass_)) continue;  // buried spheres are far above: never again
+  // The free spheres below the pass plane, in index order: those the threaded kick found in its
+  // chunks (the chunks in order; each thread scans its own spheres, so that no other core reads
+  // them between two kicks), else a scan of them all.
+  passed_.clear();
+  if (parts) {
+    for (const KickPart& part : *parts) passed_.insert(passed_.end(), part.passed.begin(), part.passed.end());
+  } else if (free_passed) {
+    for (int i = 0; i < n_free_; ++i)
+      if (state_.x[i].z() < z_pass_) passed_.push_back(i);  // buried spheres are far above: never again
+  }
+  for (const int i : passed_) {
     removed_.push_back({state_.id[i], state_.size_class[i], t_, state_.deck_onsets[i], state_.origin[i]});
     if (bury) {
       const Vec3 park(0.0, 0.0, kBuriedZ + kBuriedSpacing * static_cast<double>(buried_.size()));
@@ -588,6 +600,10 @@ void Engine::step() {
       const int b = owned ? std::min(chunk_first_[t + 1], nf) : chunk_begin(nf, nt, t + 1);
       KickPart& part = kick_parts_[static_cast<size_t>(t)];
       first_half_range(state_, a, b, dt_, part.top, part.lowest_z);
+      part.passed.clear();
+      if (part.lowest_z < z_pass_)
+        for (int i = a; i < b; ++i)
+          if (state_.x[i].z() < z_pass_) part.passed.push_back(i);
     }
     lowest_z = std::numeric_limits<double>::infinity();
     for (const KickPart& part : kick_parts_) {
@@ -608,7 +624,7 @@ void Engine::step() {
     top.take(body_d2);
   }
   t_ += dt_;
-  remove_passed(lowest_z);
+  remove_passed(lowest_z, threaded_kicks ? &kick_parts_ : nullptr);
   const bool moved_out = top_two ? std::sqrt(top.first) + std::sqrt(top.second) > skin_ : max_d2 > 0.25 * skin_ * skin_;
   if (need_rebuild_ || moved_out) rebuild();
   const double limit2 = speed_limit_ * speed_limit_;

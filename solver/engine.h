@@ -173,10 +173,12 @@ class Engine {
   template <class N, class T, class R>
   void compute_forces(const std::vector<N>& normal, const std::vector<T>& tangential, const std::vector<R>& rolling);
   void forces();
+  struct KickPart;
   // Removes the spheres and bodies below z_pass_. `lowest_free_z`: the lowest free-sphere centre
   // height after the drift when the integrator reported it (then the free spheres are not scanned
-  // unless it is below z_pass_), else -infinity.
-  void remove_passed(double lowest_free_z);
+  // unless it is below z_pass_), else -infinity. `parts`: the threaded kick's chunks, which list
+  // their free spheres below z_pass_ (then no scan at all).
+  void remove_passed(double lowest_free_z, const std::vector<KickPart>* parts = nullptr);
   void mark_buried();
   void compact_marked();
   void require_flushed(const char* what) const;
@@ -243,11 +245,14 @@ class Engine {
   std::vector<WorstOverlap> worst_parts_;
   // Per chunk of the threaded kicks, each on cache lines of its own (no false sharing): the two
   // largest squared drifts, the lowest z [m], the first too fast sphere (-1: none).
+  // The free spheres of the chunk below the pass plane after the drift, in index order.
   struct alignas(64) KickPart {
     TopTwo top;
     double lowest_z = 0.0;
     int bad = -1;
+    std::vector<int> passed;
   };
+  std::vector<int> passed_;   // remove_passed: the free spheres below z_pass_ this step
   std::vector<KickPart> kick_parts_;
   double fused_kick_limit2_ = -1.0;       // >= 0: compute_forces kicks (threaded velocity Verlet)
 };
