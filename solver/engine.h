@@ -244,8 +244,8 @@ class Engine {
   std::vector<std::uint8_t> cross_hit_;
   std::vector<WorstOverlap> worst_parts_;
   // Per chunk of the threaded kicks, each on cache lines of its own (no false sharing): the two
-  // largest squared drifts, the lowest z [m], the first too fast sphere (-1: none).
-  // The free spheres of the chunk below the pass plane after the drift, in index order.
+  // largest squared drifts, the lowest z [m], the first too fast sphere (-1: none), and the free
+  // spheres of the chunk below the pass plane after the drift, in index order.
   struct alignas(64) KickPart {
     TopTwo top;
     double lowest_z = 0.0;
