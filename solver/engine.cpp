@@ -453,27 +453,23 @@ void Engine::rebuild() {
 // large bed fines pass every few steps, and that pass grew with the bed).
 void Engine::remove_passed(double lowest_free_z, const std::vector<KickPart>* parts) {
   const int nb = bodies_.size();
-  bool free_passed = false, body_passed = false;
+  // The free spheres below the pass plane, in index order: those the threaded kick found in its
+  // chunks (the chunks in order; each thread scans its own spheres, so that no other core reads
+  // them between two kicks), else a scan of them all when the drift reported one that low.
+  passed_.clear();
   if (parts) {
-    for (const KickPart& part : *parts) free_passed = free_passed || !part.passed.empty();
+    for (const KickPart& part : *parts) passed_.insert(passed_.end(), part.passed.begin(), part.passed.end());
   } else if (lowest_free_z < z_pass_) {
-    for (int i = 0; i < n_free_ && !free_passed; ++i) free_passed = state_.x[i].z() < z_pass_;
+    for (int i = 0; i < n_free_; ++i)
+      if (state_.x[i].z() < z_pass_) passed_.push_back(i);  // buried spheres are far above: never again
   }
+  const bool free_passed = !passed_.empty();
+  bool body_passed = false;
   for (int k = 0; k < nb && !body_passed; ++k) body_passed = bodies_.x[k].z() < z_pass_;
   if (!free_passed && !body_passed) return;
   const size_t first_removed = removed_.size();
   const bool bury = !body_passed && std::holds_alternative<VelocityVerlet>(integrator_);
   if (!bury) mark_buried();
-  // The free spheres below the pass plane, in index order: those the threaded kick found in its
-  // chunks (the chunks in order; each thread scans its own spheres, so that no other core reads
-  // them between two kicks), else a scan of them all.
-  passed_.clear();
-  if (parts) {
-    for (const KickPart& part : *parts) passed_.insert(passed_.end(), part.passed.begin(), part.passed.end());
-  } else if (free_passed) {
-    for (int i = 0; i < n_free_; ++i)
-      if (state_.x[i].z() < z_pass_) passed_.push_back(i);  // buried spheres are far above: never again
-  }
   for (const int i : passed_) {
     removed_.push_back({state_.id[i], state_.size_class[i], t_, state_.deck_onsets[i], state_.origin[i]});
     if (bury) {

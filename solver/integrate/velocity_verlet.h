@@ -40,25 +40,11 @@ struct TopTwo {
   }
 };
 
-// The sphere kernels over [begin, end): the whole range for one thread, a chunk for each of several
-// (Engine::step; per-sphere updates, so any chunking gives the same bits).
-// Returns the largest squared displacement from x_build over the range.
-inline double first_half_range(ParticleState& p, int begin, int end, double dt) {
-  const double h = 0.5 * dt;
-  double max_d2 = 0.0;
-  for (int i = begin; i < end; ++i) {
-    p.v[i] += (h * p.inv_mass[i]) * p.force[i];
-    p.omega[i] += (h * p.inv_inertia[i]) * p.torque[i];
-    p.x[i] += dt * p.v[i];
-    const double d2 = (p.x[i] - p.x_build[i]).squaredNorm();
-    max_d2 = d2 > max_d2 ? d2 : max_d2;
-  }
-  return max_d2;
-}
-
-// The same kernel for the engine: the two largest squared displacements of the range into `top`,
-// and the lowest new centre height z [m] of the range into `lowest_z` (non-finite heights are never
-// taken), so that the removal check (any z < z_pass) needs no pass of its own over the positions.
+// The sphere kernel over [begin, end): the whole range for one thread, a chunk for each of several
+// (Engine::step; per-sphere updates, so any chunking gives the same bits). The two largest squared
+// displacements from x_build of the range go into `top`, the lowest new centre height z [m] of the
+// range into `lowest_z` (non-finite heights are never taken), so that the engine's removal check
+// (any z < z_pass) needs no pass of its own over the positions.
 inline void first_half_range(ParticleState& p, int begin, int end, double dt, TopTwo& top, double& lowest_z) {
   const double h = 0.5 * dt;
   TopTwo t;
@@ -89,8 +75,12 @@ inline int second_half_range(ParticleState& p, int begin, int end, double dt, do
   return bad;
 }
 
+// Returns the largest squared displacement from x_build.
 inline double first_half(const VelocityVerlet&, ParticleState& p, int n, double dt) {
-  return first_half_range(p, 0, n, dt);
+  TopTwo top;
+  double lowest_z = 0.0;
+  first_half_range(p, 0, n, dt, top, lowest_z);
+  return top.first;
 }
 
 inline int second_half(const VelocityVerlet&, ParticleState& p, int n, double dt, double speed2_limit) {
