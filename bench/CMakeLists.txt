@@ -15,3 +15,6 @@ target_link_libraries(g2_bench PRIVATE sievebench_bench_scenes sievebench_warnin
 
 add_executable(gauge_bench gauge_bench.cpp)
 target_link_libraries(gauge_bench PRIVATE sievebench_bench_scenes sievebench_warnings)
+
+add_executable(neighbor_bench neighbor_bench.cpp)
+target_link_libraries(neighbor_bench PRIVATE sievebench::solver sievebench_warnings)

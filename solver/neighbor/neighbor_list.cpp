@@ -46,8 +46,21 @@ void NeighborList::build(const std::vector<Vec3>& x, const std::vector<double>& 
   order_.resize(n);
   scratch_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (int i = 0; i < n; ++i) order_[scratch_[cell_of_[i]]++] = i;
+  // The spheres in cell order, position and radius side by side: the candidate loop of build_rows
+  // reads one contiguous 32-byte record per candidate instead of gathering x[j] and radius[j]
+  // (with the reach test of build_rows, G3's build 6.4 -> 4.2 ms; BENCHMARKS.md). Same doubles,
+  // same arithmetic: the same pairs.
+  binned_.resize(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    const int j = order_[k];
+    binned_[static_cast<size_t>(k)] = {x[j].x(), x[j].y(), x[j].z(), radius[j]};
+  }
 
-  const Grid g{dims[0], dims[1], dims[2]};
+  Grid g{dims[0], dims[1], dims[2], {}, {}, r_max};
+  for (int d = 0; d < 3; ++d) {
+    g.lo[d] = lo[d];
+    g.width[d] = (hi[d] - lo[d]) / dims[d];
+  }
   if (threads <= 1 || n < 2 * threads) {
     pairs_.clear();
     build_rows(0, n, x, radius, size_class, n_classes, skin, body, g, pairs_, scratch_);
@@ -94,20 +107,37 @@ void NeighborList::build_rows(int a, int b, const std::vector<Vec3>& x, const st
   const int dims[3] = {g.nx, g.ny, g.nz};
   size_t old_pos = static_cast<size_t>(
       std::lower_bound(old_.begin(), old_.end(), a, [](const PairEntry& e, int i) { return e.i < i; }) - old_.begin());
+  const BinnedSphere* const bs = binned_.data();
+  const int* const ord = order_.data();
   for (int i = a; i < b; ++i) {
     const int c = cell_of_[i];
-    const int cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
+    const int cc[3] = {c % dims[0], (c / dims[0]) % dims[1], c / (dims[0] * dims[1])};
+    const double xi = x[i].x(), yi = x[i].y(), zi = x[i].z(), ri = radius[i];
+    // The neighbour cells that can hold a partner: a pair needs |x_i - x_j| < r_i + r_j + skin <=
+    // reach = r_i + r_max + skin (<= the cell width, so never beyond the next cell), so the cell
+    // below (above) along an axis is scanned only when sphere i lies within reach of that face.
+    // The margin, 1e-9 of a cell, covers the rounding of the binning (~1e-16 of the extent).
+    int lo_c[3], hi_c[3];
+    for (int d = 0; d < 3; ++d) {
+      const double reach = ri + g.r_max + skin + 1e-9 * g.width[d];
+      const double face = g.lo[d] + cc[d] * g.width[d];
+      lo_c[d] = cc[d] > 0 && x[i][d] - face < reach ? cc[d] - 1 : cc[d];
+      hi_c[d] = cc[d] + 1 < dims[d] && face + g.width[d] - x[i][d] < reach ? cc[d] + 1 : cc[d];
+    }
     scratch.clear();
-    for (int z = std::max(0, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z) {
-      for (int y = std::max(0, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y) {
-        for (int xx = std::max(0, cx - 1); xx <= std::min(dims[0] - 1, cx + 1); ++xx) {
-          const int nc = (z * dims[1] + y) * dims[0] + xx;
-          for (int k = cell_start_[nc]; k < cell_start_[nc + 1]; ++k) {
-            const int j = order_[k];
-            if (j <= i) continue;
-            const double cut = radius[i] + radius[j] + skin;
-            if ((x[i] - x[j]).squaredNorm() < cut * cut) scratch.push_back(j);
-          }
+    for (int z = lo_c[2]; z <= hi_c[2]; ++z) {
+      for (int y = lo_c[1]; y <= hi_c[1]; ++y) {
+        // Cells along x are consecutive in the cell index: one range of candidates per (y, z).
+        const int row = (z * dims[1] + y) * dims[0];
+        const int k_end = cell_start_[row + hi_c[0] + 1];
+        for (int k = cell_start_[row + lo_c[0]]; k < k_end; ++k) {
+          const int j = ord[k];
+          if (j <= i) continue;
+          const BinnedSphere& o = bs[k];
+          const double cut = ri + o.r + skin;
+          // (x_i - x_j).squaredNorm() as Eigen sums it, (dx^2 + dy^2) + dz^2: the same bits.
+          const double dx = xi - o.x, dy = yi - o.y, dz = zi - o.z;
+          if (dx * dx + dy * dy + dz * dz < cut * cut) scratch.push_back(j);
         }
       }
     }

@@ -1,12 +1,14 @@
 // Verlet pair list built by linked cells, for polydisperse spheres.
 //
-// Contract: pairs (i < j), not two members of one clump, with |x_i - x_j| < r_i + r_j + skin, sorted by (i, j). Cells have edge
-// >= 2 r_max + skin, so scanning the 27 cells around a particle's cell finds every such pair. The list
-// stays valid (contains every touching pair) while no two particles have moved more than the skin
-// together since the build (|dx_i| + |dx_j| <= skin for every i, j; the owner checks the two
-// largest displacements and rebuilds when their sum exceeds the skin). Each entry carries its tangential-spring history; a
-// rebuild keeps the history of every pair present in both lists (keyed by the pair's indices, which
-// remain stable between rebuilds; remove() renumbers monotonically so the keys stay sorted).
+// Contract: pairs (i < j), not two members of one clump, with |x_i - x_j| < r_i + r_j + skin, sorted
+// by (i, j). Cells have edge >= 2 r_max + skin, so the 27 cells around a particle's cell hold every
+// such pair (build_rows scans only those within r_i + r_max + skin of the particle). The list stays
+// valid (contains every touching pair) while no two particles have moved more than the skin together
+// since the build (|dx_i| + |dx_j| <= skin for every i, j; the owner checks the two largest
+// displacements and rebuilds when their sum exceeds the skin). Each entry carries its
+// tangential-spring history; a rebuild keeps the history of every pair present in both lists (keyed
+// by the pair's indices, which remain stable between rebuilds; remove() renumbers monotonically so
+// the keys stay sorted).
 #pragma once
 
 #include <cstdint>
@@ -51,8 +53,14 @@ class NeighborList {
   std::int64_t builds() const { return builds_; }
 
  private:
+  // Cells: counts per axis, lower corner and width per axis [m] (>= 2 r_max + skin), largest radius.
   struct Grid {
     int nx, ny, nz;
+    double lo[3], width[3];
+    double r_max;
+  };
+  struct alignas(32) BinnedSphere {
+    double x, y, z, r;
   };
   void build_rows(int a, int b, const std::vector<Vec3>& x, const std::vector<double>& radius,
                   const std::vector<int>& size_class, int n_classes, double skin, const std::vector<int>* body,
@@ -69,6 +77,7 @@ class NeighborList {
   std::vector<ChunkBuffers> chunks_;
   std::vector<size_t> chunk_at_;
   std::vector<int> cell_of_, cell_start_, order_, scratch_;
+  std::vector<BinnedSphere> binned_;  // position and radius of order_[k], k in cell order
   std::int64_t builds_ = 0;
 };
 
